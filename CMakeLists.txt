@@ -1,0 +1,75 @@
+cmake_minimum_required(VERSION 3.22)
+project(lidarwx VERSION 0.1.0 DESCRIPTION "Lidar weather status library" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# A bare-metal toolchain file sets LIDARWX_DEVICE_ONLY: only the device library and the
+# firmware shim are built there.
+option(LIDARWX_DEVICE_ONLY "Build only the device library and the firmware shim" OFF)
+option(LIDARWX_BUILD_TESTS "Build the unit tests" ON)
+option(LIDARWX_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(LIDARWX_USE_SYSTEM_GTEST "Use an installed GoogleTest instead of /usr/src/googletest" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(LidarwxWarnings)
+include(GNUInstallDirs)
+
+# ---- device library: no heap, no exceptions, no RTTI, no clock ---------------------------
+add_library(lidarwx_device STATIC
+  lib/features.cpp
+  lib/names.cpp
+  lib/roi.cpp
+  lib/sensor_detector.cpp
+  lib/sensor_model.cpp
+  lib/sensor_pipeline.cpp
+  lib/vlp16_decoder.cpp
+)
+add_library(lidarwx::device ALIAS lidarwx_device)
+set_target_properties(lidarwx_device PROPERTIES OUTPUT_NAME lidarwx EXPORT_NAME device)
+target_include_directories(lidarwx_device PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(lidarwx_device PUBLIC cxx_std_17)
+lidarwx_device_flags(lidarwx_device)
+
+# Fails the build when heap, exception or dynamic-container constructs appear in device code.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_custom_target(lidarwx_check_device_code ALL
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_device_code.py
+          ${CMAKE_CURRENT_SOURCE_DIR}
+  COMMENT "Checking device code for heap, exception, RTTI and clock constructs"
+  VERBATIM)
+add_dependencies(lidarwx_device lidarwx_check_device_code)
+
+add_subdirectory(firmware_shim)
+
+if(NOT LIDARWX_DEVICE_ONLY)
+  add_subdirectory(platform/linux)
+  add_subdirectory(tools)
+  if(LIDARWX_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+  endif()
+  if(LIDARWX_BUILD_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
+    add_subdirectory(bench)
+  endif()
+endif()
+
+# ---- install and CMake package ------------------------------------------------------------
+include(CMakePackageConfigHelpers)
+install(TARGETS lidarwx_device EXPORT lidarwxTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/lidarwx DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT lidarwxTargets NAMESPACE lidarwx::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lidarwx)
+configure_package_config_file(cmake/lidarwxConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/lidarwxConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lidarwx)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lidarwxConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lidarwxConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/lidarwxConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lidarwx)

@@ -1,0 +1,146 @@
+// Region of interest: an axis-aligned box in the sensor frame (REP-103), plus a minimum
+// beam range. Default: the paper's ego-lane near range, 0 <= x <= 20 m, |y| <= 1.5 m,
+// any height (docs/features.md explains why points behind the sensor are excluded).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "lidarwx/point.hpp"
+#include "lidarwx/sensor_model.hpp"
+#include "lidarwx/status.hpp"
+
+namespace lidarwx {
+
+struct RoiBox {
+  std::int32_t x_min_mm = 0;
+  std::int32_t x_max_mm = 20000;
+  std::int32_t y_min_mm = -1500;
+  std::int32_t y_max_mm = 1500;
+  std::int32_t z_min_mm = -200000;
+  std::int32_t z_max_mm = 200000;
+  std::uint32_t min_range_mm = 0;  ///< returns closer than this along the beam are outside
+
+  /// Inclusive on every face. Time: O(1).
+  bool contains(const Point& p) const {
+    return p.x_mm >= x_min_mm && p.x_mm <= x_max_mm && p.y_mm >= y_min_mm &&
+           p.y_mm <= y_max_mm && p.z_mm >= z_min_mm && p.z_mm <= z_max_mm &&
+           p.distance_mm >= min_range_mm;
+  }
+};
+
+/// invalid_argument when a min exceeds its max or a bound lies beyond +-200 m.
+Status validate(const RoiBox& box);
+
+/// A cheap, conservative pre-test: per 1-degree azimuth bin, the largest raw distance
+/// (2 mm units) a return may have and still lie inside the box's x/y footprint. A record
+/// beyond it is certainly outside, so most records cost one comparison. The bound is exact
+/// over each bin's window (maximum of the ray's exit range at the window ends and at the
+/// box corners inside it; docs/features.md), widened for the steepest laser and rounding.
+///
+/// Memory: 720 bytes. configure(): O(360), init only, uses double arithmetic.
+class RoiPrefilter {
+ public:
+  static constexpr std::uint32_t kBinCdeg = 100;
+  static constexpr std::uint32_t kBins = 360;
+  /// Returns of a group lie at most this far (cdeg) past the group's azimuth.
+  static constexpr std::uint32_t kMaxSpreadCdeg = 300;
+
+  void configure(const RoiBox& box, const LaserGeometry& geometry);
+
+  /// Largest raw distance worth a full test for a group starting at this azimuth.
+  std::uint16_t max_distance_raw(std::uint16_t azimuth_cdeg) const {
+    return max_raw_[azimuth_cdeg / kBinCdeg];
+  }
+
+ private:
+  std::array<std::uint16_t, kBins> max_raw_{};
+};
+
+/// Integer moments of the ROI returns of one frame; all 16 features derive from them.
+///
+/// Overflow bound (checked by static_assert in roi_accumulator.cpp and by a worst-case test):
+/// a frame holds at most kMaxPacketsPerFrameLimit = 1024 packets of 384 records, and each
+/// record is at most one sample (an identical dual pair is two records, two samples), so
+/// n < 2^19. |coordinate| <= 131070 mm + 12 mm < 2^17.001, so every sum of squares or
+/// products stays below 2^19 * 2^34.002 < 2^53.01, far from 2^63.
+struct RoiMoments {
+  std::array<std::uint32_t, 3> count{};          ///< N1, N2, N3
+  std::array<std::uint64_t, 3> sum_range_mm{};   ///< per echo
+  std::int64_t sum_phi_cdeg = 0;                 ///< REP-103 azimuth, (-18000, 18000]
+  std::int64_t sum_theta_cdeg = 0;               ///< elevation
+  std::uint64_t sum_intensity = 0;
+  std::uint64_t sum_intensity_sq = 0;
+  std::int64_t sum_x = 0, sum_y = 0, sum_z = 0;
+  std::int64_t sum_xx = 0, sum_yy = 0, sum_zz = 0;
+  std::int64_t sum_xy = 0, sum_xz = 0, sum_yz = 0;
+
+  /// Number of samples in the "all points" set: N1 + N2 + N3.
+  std::uint64_t samples() const {
+    return std::uint64_t{count[0]} + std::uint64_t{count[1]} + std::uint64_t{count[2]};
+  }
+};
+
+/// How an identical dual pair (strongest == last) is counted.
+enum class DualCounting : std::uint8_t {
+  paper = 0,  ///< as the paper: echo 1 and echo 2, so the point weighs twice in every feature
+  distinct,   ///< once, as echo 1
+};
+
+/// Adds ROI points one at a time. Time: O(1) per point, about 20 multiply-adds.
+class RoiAccumulator {
+ public:
+  void reset() { m_ = RoiMoments{}; }
+  void set_counting(DualCounting counting) { counting_ = counting; }
+
+  /// Adds a point known to be inside the ROI.
+  void add(const Point& p) {
+    std::uint32_t weight_shift = 0;
+    if (p.echo == kEchoBoth) {
+      if (counting_ == DualCounting::paper) {
+        weight_shift = 1;
+        m_.count[0] += 1U;
+        m_.count[1] += 1U;
+        m_.sum_range_mm[0] += p.distance_mm;
+        m_.sum_range_mm[1] += p.distance_mm;
+      } else {
+        m_.count[0] += 1U;
+        m_.sum_range_mm[0] += p.distance_mm;
+      }
+    } else {
+      const std::uint32_t e = p.echo == kEcho2 ? 1U : 0U;
+      m_.count[e] += 1U;
+      m_.sum_range_mm[e] += p.distance_mm;
+    }
+    const std::int64_t x = p.x_mm;
+    const std::int64_t y = p.y_mm;
+    const std::int64_t z = p.z_mm;
+    const std::int64_t phi = p.azimuth_cdeg == 0U ? 0
+                             : p.azimuth_cdeg <= 18000U
+                                 ? -std::int64_t{p.azimuth_cdeg}
+                                 : 36000 - std::int64_t{p.azimuth_cdeg};
+    const std::uint64_t i = p.intensity;
+    // Multiplying by 2^weight_shift keeps a single code path for both weights.
+    m_.sum_phi_cdeg += phi * (std::int64_t{1} << weight_shift);
+    m_.sum_theta_cdeg += std::int64_t{p.elevation_cdeg} * (std::int64_t{1} << weight_shift);
+    m_.sum_intensity += i << weight_shift;
+    m_.sum_intensity_sq += (i * i) << weight_shift;
+    m_.sum_x += x * (std::int64_t{1} << weight_shift);
+    m_.sum_y += y * (std::int64_t{1} << weight_shift);
+    m_.sum_z += z * (std::int64_t{1} << weight_shift);
+    m_.sum_xx += x * x * (std::int64_t{1} << weight_shift);
+    m_.sum_yy += y * y * (std::int64_t{1} << weight_shift);
+    m_.sum_zz += z * z * (std::int64_t{1} << weight_shift);
+    m_.sum_xy += x * y * (std::int64_t{1} << weight_shift);
+    m_.sum_xz += x * z * (std::int64_t{1} << weight_shift);
+    m_.sum_yz += y * z * (std::int64_t{1} << weight_shift);
+  }
+
+  const RoiMoments& moments() const { return m_; }
+
+ private:
+  RoiMoments m_{};
+  DualCounting counting_ = DualCounting::paper;
+};
+
+}  // namespace lidarwx

@@ -1,0 +1,29 @@
+// Error convention of the whole library, stated once:
+//  * Calls that can fail return a [[nodiscard]] lidarwx::Status. Nothing throws.
+//  * Faults in the *data* (malformed packets, full buffers, packet gaps) are never
+//    failures of a call: they are counted in monotonic saturating counters that
+//    the owning object exposes (see DecodeCounters), and the offending input is skipped.
+#pragma once
+
+#include <cstdint>
+
+namespace lidarwx {
+
+enum class [[nodiscard]] Status : std::uint8_t {
+  ok = 0,
+  invalid_argument,  ///< a configuration value is out of its documented range
+  buffer_full,       ///< a fixed-capacity container refused an element (also counted)
+  unsupported,       ///< valid input the library does not handle (e.g. HDL-32E data)
+};
+
+/// Human-readable name of a status, for logs. Never returns null.
+const char* to_string(Status status);
+
+/// Monotonic counter increment that stops at the maximum instead of wrapping.
+inline void count_up(std::uint32_t& counter) {
+  if (counter != UINT32_MAX) {
+    ++counter;
+  }
+}
+
+}  // namespace lidarwx

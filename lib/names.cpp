@@ -1,0 +1,70 @@
+// Printable names of the library's enums, kept in one place.
+#include "lidarwx/features.hpp"
+#include "lidarwx/sensor_model.hpp"
+#include "lidarwx/status.hpp"
+#include "lidarwx/vlp16_decoder.hpp"
+
+namespace lidarwx {
+
+const char* to_string(Status status) {
+  switch (status) {
+    case Status::ok: return "ok";
+    case Status::invalid_argument: return "invalid argument";
+    case Status::buffer_full: return "buffer full";
+    case Status::unsupported: return "unsupported";
+  }
+  return "unknown status";
+}
+
+const char* to_string(SensorModel model) {
+  switch (model) {
+    case SensorModel::unknown: return "unknown";
+    case SensorModel::vlp16: return "vlp16";
+    case SensorModel::puck_hires: return "puck_hires";
+    case SensorModel::hdl32e: return "hdl32e";
+    case SensorModel::unsupported: return "unsupported";
+  }
+  return "unknown";
+}
+
+const char* feature_name(Feature feature) {
+  switch (feature) {
+    case Feature::n_echo1: return "n_echo1";
+    case Feature::n_echo2: return "n_echo2";
+    case Feature::n_echo3: return "n_echo3";
+    case Feature::mean_r_echo1: return "mean_r_echo1";
+    case Feature::mean_r_echo2: return "mean_r_echo2";
+    case Feature::mean_r_echo3: return "mean_r_echo3";
+    case Feature::mean_echo: return "mean_echo";
+    case Feature::var_echo: return "var_echo";
+    case Feature::mean_r: return "mean_r";
+    case Feature::mean_phi: return "mean_phi";
+    case Feature::mean_theta: return "mean_theta";
+    case Feature::var_intensity: return "var_intensity";
+    case Feature::mean_intensity: return "mean_intensity";
+    case Feature::eig_x: return "eig_x";
+    case Feature::eig_y: return "eig_y";
+    case Feature::eig_z: return "eig_z";
+  }
+  return "unknown_feature";
+}
+
+namespace vlp16 {
+
+const char* to_string(PacketCheck check) {
+  switch (check) {
+    case PacketCheck::ok: return "ok";
+    case PacketCheck::wrong_size: return "wrong datagram size";
+    case PacketCheck::bad_block_flag: return "bad block flag";
+    case PacketCheck::bad_azimuth: return "azimuth >= 36000";
+    case PacketCheck::unknown_return_mode: return "unknown return mode";
+    case PacketCheck::return_mode_mismatch: return "return mode differs from configuration";
+    case PacketCheck::non_monotonic_azimuth: return "non-monotonic azimuth";
+    case PacketCheck::dual_pair_mismatch: return "dual-return pair azimuths differ";
+    case PacketCheck::bad_timestamp: return "timestamp >= 1 hour";
+  }
+  return "unknown check";
+}
+
+}  // namespace vlp16
+}  // namespace lidarwx

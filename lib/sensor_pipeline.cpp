@@ -1,0 +1,290 @@
+#include "lidarwx/sensor_pipeline.hpp"
+
+namespace lidarwx {
+
+using vlp16::PacketCheck;
+using vlp16::ReturnMode;
+
+namespace {
+
+constexpr std::uint32_t kHalfTurnCdeg = kFullTurnCdeg / 2;
+constexpr std::uint32_t kMaxStepLimitCdeg = RoiPrefilter::kMaxSpreadCdeg;
+
+void count_check(DecodeCounters& c, PacketCheck check) {
+  switch (check) {
+    case PacketCheck::ok: break;
+    case PacketCheck::wrong_size: count_up(c.wrong_size); break;
+    case PacketCheck::bad_block_flag: count_up(c.bad_block_flag); break;
+    case PacketCheck::bad_azimuth: count_up(c.bad_azimuth); break;
+    case PacketCheck::unknown_return_mode: count_up(c.unknown_return_mode); break;
+    case PacketCheck::return_mode_mismatch: count_up(c.return_mode_mismatch); break;
+    case PacketCheck::non_monotonic_azimuth: count_up(c.non_monotonic_azimuth); break;
+    case PacketCheck::dual_pair_mismatch: count_up(c.dual_pair_mismatch); break;
+    case PacketCheck::bad_timestamp: count_up(c.bad_timestamp); break;
+  }
+}
+
+void add_saturating(std::uint32_t& counter, std::uint32_t amount) {
+  counter = UINT32_MAX - counter < amount ? UINT32_MAX : counter + amount;
+}
+
+}  // namespace
+
+Status validate(const PipelineConfig& c) {
+  if (c.sensor == SensorModel::hdl32e || c.sensor == SensorModel::unsupported) {
+    return Status::unsupported;
+  }
+  if (c.cut_azimuth_cdeg >= kFullTurnCdeg || c.max_packets_per_frame == 0U ||
+      c.max_packets_per_frame > kMaxPacketsPerFrameLimit || c.max_step_cdeg == 0U ||
+      c.max_step_cdeg > kMaxStepLimitCdeg) {
+    return Status::invalid_argument;
+  }
+  if (c.return_mode > vlp16::ReturnModeSetting::dual || c.dual_counting > DualCounting::distinct) {
+    return Status::invalid_argument;
+  }
+  return validate(c.roi);
+}
+
+Status SensorPipeline::configure(const PipelineConfig& config) {
+  const Status status = validate(config);
+  if (status != Status::ok) {
+    return status;
+  }
+  config_ = config;
+  sensor_ = config.sensor;
+  geometry_ = sensor_ == SensorModel::unknown ? &kVlp16Geometry : laser_geometry(sensor_);
+  prefilter_.configure(config_.roi, *geometry_);
+  accumulator_.reset();
+  accumulator_.set_counting(config_.dual_counting);
+  detector_.reset();
+  counters_ = DecodeCounters{};
+  frame_ = FrameInfo{};
+  frame_open_ = false;
+  have_sequence_ = false;
+  previous_rel_cdeg_ = 0;
+  have_packet_ = false;
+  previous_timestamp_us_ = 0;
+  packet_time_us_ = 0;
+  next_frame_index_ = 0;
+  completed_count_ = 0;
+  return Status::ok;
+}
+
+// The decoder's visitor. Without points it is the hot path: one comparison rejects most
+// returns; with points every return gets its full geometry.
+template <bool kWithPoints>
+struct SensorPipeline::ReturnVisitor {
+  SensorPipeline& self;
+  std::uint16_t azimuth = 0;
+  std::uint16_t step = 0;
+  std::uint16_t max_raw = 0;
+
+  void begin_group(std::uint16_t group_azimuth, std::uint16_t group_step) {
+    azimuth = group_azimuth;
+    step = group_step;
+    max_raw = self.prefilter_.max_distance_raw(group_azimuth);
+  }
+
+  void begin_sequence(std::uint16_t sequence_azimuth) { self.on_sequence(sequence_azimuth); }
+
+  void on_return(std::uint32_t record, std::uint16_t distance_raw, std::uint8_t intensity,
+                 std::uint8_t echo) {
+    if (!kWithPoints && distance_raw > max_raw) {
+      return;
+    }
+    const Point p = vlp16::make_point(*self.geometry_, record & 15U, distance_raw, intensity,
+                                      vlp16::interpolate_azimuth(azimuth, step, record), echo);
+    if (kWithPoints && self.points_->push(p) != Status::ok) {
+      count_up(self.counters_.points_refused);
+    }
+    if (distance_raw <= max_raw && self.config_.roi.contains(p)) {
+      self.accumulator_.add(p);
+    }
+  }
+};
+
+SensorModel SensorPipeline::resolve_sensor(std::uint8_t product_byte, std::uint32_t timestamp_us,
+                                           std::uint32_t groups) {
+  if (config_.sensor != SensorModel::unknown) {
+    return config_.sensor;
+  }
+  const SensorModel detected = detector_.observe(product_byte, timestamp_us, groups);
+  if (detected != sensor_ && laser_geometry(detected) != nullptr) {
+    // First decision: adopt the model's geometry (O(360), once per stream).
+    geometry_ = laser_geometry(detected);
+    prefilter_.configure(config_.roi, *geometry_);
+  }
+  sensor_ = detected;
+  return detected;
+}
+
+// Returns false when the packet must be skipped (duplicate or older timestamp).
+bool SensorPipeline::account_timing(const vlp16::PacketLayout& layout) {
+  if (have_packet_) {
+    const std::uint32_t dt_us = static_cast<std::uint32_t>(
+        (std::uint64_t{layout.timestamp_us} + vlp16::kMicrosecondsPerHour -
+         previous_timestamp_us_) %
+        vlp16::kMicrosecondsPerHour);
+    if (dt_us == 0U || dt_us > vlp16::kMicrosecondsPerHour / 2U) {
+      count_up(counters_.timestamp_regressions);
+      return false;
+    }
+    const std::uint64_t expected_ns = std::uint64_t{layout.groups} * vlp16::kBlockNs;
+    const std::uint64_t periods = (std::uint64_t{dt_us} * 1000U + expected_ns / 2U) / expected_ns;
+    if (periods > 1U) {
+      const std::uint64_t missing = periods - 1U;
+      const std::uint32_t m = missing > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(missing);
+      add_saturating(counters_.missing_packets, m);
+      if (frame_open_) {
+        add_saturating(frame_.missing_packets, m);
+      }
+    }
+  }
+  have_packet_ = true;
+  previous_timestamp_us_ = layout.timestamp_us;
+  return true;
+}
+
+DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::size_t size,
+                                                 std::int64_t host_time_us,
+                                                 PointBufferBase* points) {
+  DatagramOutcome outcome{};
+  count_up(counters_.datagrams);
+  completed_count_ = 0;
+  points_ = points;
+  points_at_call_start_ = points != nullptr ? static_cast<std::uint32_t>(points->size()) : 0U;
+  first_point_of_next_frame_ = 0;
+
+  if (data != nullptr && size == vlp16::kPositionPacketSize) {
+    count_up(counters_.position_packets);
+    return outcome;
+  }
+  vlp16::PacketLayout layout{};
+  outcome.check =
+      vlp16::check_data_packet(data, size, config_.return_mode, config_.max_step_cdeg, &layout);
+  if (outcome.check != PacketCheck::ok) {
+    count_check(counters_, outcome.check);
+    return outcome;
+  }
+  const SensorModel sensor = resolve_sensor(data[vlp16::kProductOffset], layout.timestamp_us,
+                                            layout.groups);
+  if (sensor == SensorModel::unknown) {
+    count_up(counters_.awaiting_detection);
+    return outcome;
+  }
+  if (laser_geometry(sensor) == nullptr) {
+    count_up(counters_.unsupported_sensor);
+    return outcome;
+  }
+  if (!account_timing(layout)) {
+    return outcome;
+  }
+  packet_time_us_ = resolve_packet_time(layout.timestamp_us, host_time_us);
+
+  if (frame_open_ && layout.mode != frame_.return_mode) {
+    finish_frame(false);  // a mode change never mixes two modes in one frame
+  }
+  if (frame_open_ && frame_.packets >= config_.max_packets_per_frame) {
+    frame_.overlong = true;
+    count_up(counters_.overlong_frames);
+    finish_frame(false);
+  }
+  if (frame_open_) {
+    frame_.packets += 1U;
+    frame_.end_time_us = packet_time_us_;
+  } else {
+    frame_.return_mode = layout.mode;  // read by start_frame
+    start_frame(false);
+  }
+  frame_.return_mode = layout.mode;
+  count_up(counters_.data_packets);
+
+  if (points != nullptr) {
+    ReturnVisitor<true> visitor{*this};
+    vlp16::walk_returns(data, layout, visitor);
+  } else {
+    ReturnVisitor<false> visitor{*this};
+    vlp16::walk_returns(data, layout, visitor);
+  }
+  outcome.decoded = true;
+  outcome.frames_completed = completed_count_;
+  const std::uint32_t appended =
+      points != nullptr ? static_cast<std::uint32_t>(points->size()) - points_at_call_start_ : 0U;
+  outcome.first_point_of_next_frame = completed_count_ > 0U ? first_point_of_next_frame_ : appended;
+  return outcome;
+}
+
+void SensorPipeline::on_sequence(std::uint16_t azimuth_cdeg) {
+  const std::uint32_t rel =
+      (std::uint32_t{azimuth_cdeg} + kFullTurnCdeg - config_.cut_azimuth_cdeg) % kFullTurnCdeg;
+  if (have_sequence_) {
+    if (previous_rel_cdeg_ > rel && previous_rel_cdeg_ - rel > kHalfTurnCdeg) {
+      const std::uint32_t tail = kFullTurnCdeg - previous_rel_cdeg_;
+      if (tail <= config_.max_step_cdeg) {
+        frame_.coverage_cdeg += tail;
+      }
+      finish_frame(true);
+      start_frame(true);
+      if (rel <= config_.max_step_cdeg) {
+        frame_.coverage_cdeg += rel;
+      }
+    } else if (rel > previous_rel_cdeg_ && rel - previous_rel_cdeg_ <= config_.max_step_cdeg) {
+      frame_.coverage_cdeg += rel - previous_rel_cdeg_;
+    }
+  }
+  have_sequence_ = true;
+  previous_rel_cdeg_ = rel;
+}
+
+void SensorPipeline::start_frame(bool begun_at_cut) {
+  const ReturnMode mode = frame_.return_mode;
+  frame_ = FrameInfo{};
+  frame_.index = next_frame_index_;
+  next_frame_index_ += 1U;
+  frame_.begun_at_cut = begun_at_cut;
+  frame_.start_time_us = packet_time_us_;
+  frame_.end_time_us = packet_time_us_;
+  frame_.packets = 1U;
+  frame_.sensor = sensor_;
+  frame_.return_mode = mode;
+  accumulator_.reset();
+  frame_open_ = true;
+}
+
+void SensorPipeline::finish_frame(bool ended_at_cut) {
+  frame_open_ = false;
+  if (completed_count_ >= completed_.size()) {
+    return;  // unreachable: a datagram closes at most one forced and one cut frame
+  }
+  FrameResult& out = completed_[completed_count_];
+  completed_count_ = static_cast<std::uint8_t>(completed_count_ + 1U);
+  out.info = frame_;
+  out.info.ended_at_cut = ended_at_cut;
+  if (out.info.coverage_cdeg > kFullTurnCdeg) {
+    out.info.coverage_cdeg = kFullTurnCdeg;
+  }
+  out.info.complete = out.info.begun_at_cut && ended_at_cut && !out.info.overlong &&
+                      out.info.missing_packets == 0U && out.info.coverage_cdeg == kFullTurnCdeg;
+  out.moments = accumulator_.moments();
+  out.features = compute_features(out.moments);
+  count_up(counters_.frames);
+  if (!out.info.complete) {
+    count_up(counters_.incomplete_frames);
+  }
+  if (points_ != nullptr) {
+    first_point_of_next_frame_ = static_cast<std::uint32_t>(points_->size()) - points_at_call_start_;
+  }
+}
+
+std::uint8_t SensorPipeline::flush() {
+  completed_count_ = 0;
+  points_ = nullptr;
+  if (frame_open_) {
+    finish_frame(false);
+  }
+  have_sequence_ = false;
+  have_packet_ = false;
+  return completed_count_;
+}
+
+}  // namespace lidarwx
