@@ -26,6 +26,7 @@ add_library(lidarwx_device STATIC
   lib/sensor_model.cpp
   lib/sensor_pipeline.cpp
   lib/vlp16_decoder.cpp
+  lib/vlp16_encoder.cpp
 )
 add_library(lidarwx::device ALIAS lidarwx_device)
 set_target_properties(lidarwx_device PROPERTIES OUTPUT_NAME lidarwx EXPORT_NAME device)

@@ -8,9 +8,9 @@ set(LIDARWX_WARNINGS
 # Device code: warnings are errors; no exceptions or RTTI; IEEE arithmetic without
 # contraction into FMA, so features are bit-identical across targets.
 function(lidarwx_device_flags target)
-  target_compile_options(${target} PRIVATE ${LIDARWX_WARNINGS} -Werror)
-  target_compile_options(${target} PUBLIC -fno-exceptions -fno-rtti -ffp-contract=off
-                                          -fno-math-errno)
+  # PRIVATE: host tools that link the library may use exceptions (CLI11 does).
+  target_compile_options(${target} PRIVATE ${LIDARWX_WARNINGS} -Werror -fno-exceptions
+                                           -fno-rtti -ffp-contract=off -fno-math-errno)
 endfunction()
 
 # Host code: the same warnings, not fatal for third-party headers pulled in by tests.

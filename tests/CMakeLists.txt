@@ -1,1 +1,94 @@
+# Unit, golden and property tests (GoogleTest). Tests that read pcap files need the
+# host platform layer; everything else exercises the device library directly.
 
+if(LIDARWX_USE_SYSTEM_GTEST)
+  find_package(GTest REQUIRED)
+else()
+  # Cross builds: build GoogleTest from Debian's sources for the target.
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+  add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  if(NOT TARGET GTest::gtest)  # Debian's source tree defines these aliases itself
+    add_library(GTest::gtest ALIAS gtest)
+    add_library(GTest::gtest_main ALIAS gtest_main)
+  endif()
+endif()
+find_path(EIGEN3_INCLUDE_DIR Eigen/Dense PATH_SUFFIXES eigen3 REQUIRED)
+
+set(LIDARWX_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+# Helpers shared by the tests: packet builders and the double-precision references.
+add_library(lidarwx_test_support STATIC
+  support/packet_builder.cpp
+  support/pipeline_runner.cpp
+  support/reference_decoder.cpp
+  support/reference_features.cpp)
+target_include_directories(lidarwx_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(lidarwx_test_support PUBLIC lidarwx_device lidarwx_linux GTest::gtest)
+target_compile_definitions(lidarwx_test_support PUBLIC
+  LIDARWX_TEST_DATA_DIR="${LIDARWX_TEST_DATA_DIR}")
+
+include(GoogleTest)
+function(lidarwx_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE lidarwx_test_support GTest::gtest_main)
+  lidarwx_host_flags(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+endfunction()
+
+lidarwx_test(lidarwx_unit_tests
+  test_trig_table.cpp
+  test_point_buffer.cpp
+  test_packet_check.cpp
+  test_decoder.cpp
+  test_encoder.cpp
+  test_frame_assembly.cpp
+  test_sensor_detection.cpp
+  test_time_resolution.cpp
+  test_features.cpp
+  test_accumulator_bounds.cpp
+  test_pipeline_config.cpp)
+
+lidarwx_test(lidarwx_recording_tests
+  test_capture_reader.cpp
+  test_golden_recordings.cpp
+  test_reference_agreement.cpp)
+
+# Counts heap allocations by replacing operator new and malloc: no sanitizers here.
+lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
+
+# Every public header compiles on its own.
+file(GLOB LIDARWX_PUBLIC_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/include
+     ${PROJECT_SOURCE_DIR}/include/lidarwx/*.hpp)
+set(header_sources "")
+foreach(header IN LISTS LIDARWX_PUBLIC_HEADERS)
+  string(MAKE_C_IDENTIFIER ${header} id)
+  set(src ${CMAKE_CURRENT_BINARY_DIR}/header_check/${id}.cpp)
+  file(WRITE ${src}.in "#include \"${header}\"\n#include \"${header}\"\n")
+  configure_file(${src}.in ${src} COPYONLY)
+  list(APPEND header_sources ${src})
+endforeach()
+add_library(lidarwx_header_check OBJECT ${header_sources})
+target_link_libraries(lidarwx_header_check PRIVATE lidarwx_device)
+lidarwx_device_flags(lidarwx_header_check)
+
+# The device-code checker must reject what it is meant to reject.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME device_code_check_rejects_heap_and_exceptions
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/checker_fixtures bad)
+set_tests_properties(device_code_check_rejects_heap_and_exceptions PROPERTIES WILL_FAIL TRUE)
+add_test(NAME device_code_check_accepts_clean_code
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/checker_fixtures good)
+add_test(NAME device_code_check_on_the_real_tree
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
+          ${PROJECT_SOURCE_DIR})
+
+if(NOT CMAKE_CROSSCOMPILING)
+  # The command-line tool: output shape, determinism and error messages.
+  add_test(NAME cli_tests
+    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
+            $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR})
+endif()

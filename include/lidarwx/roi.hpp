@@ -115,10 +115,9 @@ class RoiAccumulator {
     const std::int64_t x = p.x_mm;
     const std::int64_t y = p.y_mm;
     const std::int64_t z = p.z_mm;
-    const std::int64_t phi = p.azimuth_cdeg == 0U ? 0
-                             : p.azimuth_cdeg <= 18000U
-                                 ? -std::int64_t{p.azimuth_cdeg}
-                                 : 36000 - std::int64_t{p.azimuth_cdeg};
+    // REP-103 azimuth in (-18000, 18000]: straight back is +180 deg.
+    const std::int64_t phi = p.azimuth_cdeg < 18000U ? -std::int64_t{p.azimuth_cdeg}
+                                                     : 36000 - std::int64_t{p.azimuth_cdeg};
     const std::uint64_t i = p.intensity;
     // Multiplying by 2^weight_shift keeps a single code path for both weights.
     m_.sum_phi_cdeg += phi * (std::int64_t{1} << weight_shift);

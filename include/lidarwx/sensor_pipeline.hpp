@@ -120,6 +120,9 @@ class SensorPipeline {
   /// Frame i (0 or 1) completed by the last process_datagram() or flush() call.
   const FrameResult& completed_frame(std::uint8_t i) const { return completed_[i]; }
 
+  /// Index of the frame that receives returns now (the next one to be emitted).
+  std::uint32_t open_frame_index() const { return frame_open_ ? frame_.index : next_frame_index_; }
+
   const DecodeCounters& counters() const { return counters_; }
   const PipelineConfig& config() const { return config_; }
   SensorModel sensor() const { return sensor_; }

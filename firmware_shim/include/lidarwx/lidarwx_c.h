@@ -1,0 +1,84 @@
+/* C API of the lidarwx device library, for C firmware. C99 and C++.
+ *
+ * Memory: the caller owns a lidarwx_sensor_t (static or on a task stack, about 2 KiB);
+ * the library never allocates. Nothing here blocks, reads a clock or throws.
+ * Not thread-safe: one sensor object per task, or the caller serialises access. */
+#ifndef LIDARWX_LIDARWX_C_H
+#define LIDARWX_LIDARWX_C_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Status codes; the values mirror lidarwx::Status. */
+#define LIDARWX_OK 0
+#define LIDARWX_INVALID_ARGUMENT 1 /* also: null pointer, uninitialised sensor, bad index */
+#define LIDARWX_BUFFER_FULL 2
+#define LIDARWX_UNSUPPORTED 3
+
+#define LIDARWX_FEATURE_COUNT 16
+/* Pass as host_time_us when no host time is known (the packet's hour is used as is). */
+#define LIDARWX_NO_HOST_TIME INT64_MIN
+
+/* Bytes reserved for the C++ pipeline. Fixed so that C code can allocate the object
+ * statically; lidarwx_c.cpp fails to compile if the pipeline outgrows it. */
+#define LIDARWX_SENSOR_STORAGE_SIZE 2048
+
+/* Opaque: touch only through the functions below. The union gives 8-byte alignment
+ * without C11 _Alignas. */
+typedef struct lidarwx_sensor {
+  union {
+    unsigned char bytes[LIDARWX_SENSOR_STORAGE_SIZE];
+    uint64_t align_u64;
+    double align_double;
+    void* align_pointer;
+  } storage;
+  uint32_t magic;     /* set by lidarwx_sensor_init, guards against use before init */
+  uint8_t completed;  /* frames completed by the last feed or flush */
+} lidarwx_sensor_t;
+
+typedef struct lidarwx_frame {
+  uint32_t index;          /* 0, 1, 2 ... in emission order */
+  uint8_t complete;        /* 1: both cuts seen, full coverage, no packet missing */
+  uint32_t coverage_cdeg;  /* azimuth swept without gaps, 0..36000 */
+  uint32_t packets;
+  uint32_t missing_packets;
+  int64_t start_time_us;
+  int64_t end_time_us;
+  uint16_t valid_mask;     /* bit f set when features[f] is defined */
+  double features[LIDARWX_FEATURE_COUNT];  /* order and units: docs/features.md */
+} lidarwx_frame_t;
+
+/* Data-fault counters (see lidarwx::DecodeCounters): monotonic, saturating. */
+typedef struct lidarwx_counters {
+  uint32_t datagrams, data_packets, position_packets, wrong_size, bad_block_flag,
+      bad_azimuth, unknown_return_mode, return_mode_mismatch, non_monotonic_azimuth,
+      dual_pair_mismatch, bad_timestamp, timestamp_regressions, awaiting_detection,
+      unsupported_sensor, missing_packets, frames, incomplete_frames, overlong_frames,
+      points_refused;
+} lidarwx_counters_t;
+
+/* Constructs the pipeline with the default configuration. May be called again to reset. */
+int lidarwx_sensor_init(lidarwx_sensor_t* sensor);
+
+/* Feeds one UDP payload. Returns the number of frames it completed (0..2); read them
+ * with lidarwx_sensor_frame before the next feed. Returns 0 if sensor is not initialised. */
+unsigned lidarwx_sensor_feed(lidarwx_sensor_t* sensor, const uint8_t* data, size_t size,
+                             int64_t host_time_us);
+
+/* Closes the current partial frame (end of stream). Returns 0 or 1 frames completed. */
+unsigned lidarwx_sensor_flush(lidarwx_sensor_t* sensor);
+
+/* Copies completed frame i (i < value returned by the last feed or flush). */
+int lidarwx_sensor_frame(const lidarwx_sensor_t* sensor, unsigned i, lidarwx_frame_t* out);
+
+int lidarwx_sensor_counters(const lidarwx_sensor_t* sensor, lidarwx_counters_t* out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* LIDARWX_LIDARWX_C_H */

@@ -1,0 +1,133 @@
+// C API over lidarwx::SensorPipeline. The pipeline lives in the caller's
+// lidarwx_sensor_t, so this file owns no memory at all.
+#include "lidarwx/lidarwx_c.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <new>  // device-code-ok: placement new and std::launder only, never the heap
+#include <type_traits>
+
+#include "lidarwx/sensor_pipeline.hpp"
+
+namespace {
+
+using lidarwx::SensorPipeline;
+
+constexpr std::uint32_t kMagic = 0x4C575831U;  // "LWX1"
+
+static_assert(sizeof(SensorPipeline) <= LIDARWX_SENSOR_STORAGE_SIZE,
+              "raise LIDARWX_SENSOR_STORAGE_SIZE in lidarwx_c.h (C firmware must rebuild)");
+static_assert(alignof(SensorPipeline) <= alignof(decltype(lidarwx_sensor_t::storage)),
+              "lidarwx_sensor_t storage is under-aligned for SensorPipeline");
+// There is no destroy function: re-init or just dropping the storage must be harmless.
+static_assert(std::is_trivially_destructible_v<SensorPipeline>,
+              "SensorPipeline needs a destructor call; add lidarwx_sensor_deinit");
+static_assert(LIDARWX_FEATURE_COUNT == lidarwx::kFeatureCount, "feature count mismatch");
+static_assert(LIDARWX_OK == static_cast<int>(lidarwx::Status::ok) &&
+                  LIDARWX_INVALID_ARGUMENT == static_cast<int>(lidarwx::Status::invalid_argument) &&
+                  LIDARWX_BUFFER_FULL == static_cast<int>(lidarwx::Status::buffer_full) &&
+                  LIDARWX_UNSUPPORTED == static_cast<int>(lidarwx::Status::unsupported),
+              "status codes must mirror lidarwx::Status");
+static_assert(LIDARWX_NO_HOST_TIME == lidarwx::kNoHostTime, "no-host-time sentinel mismatch");
+
+// Via void*: a char* -> T* cast would trip -Wcast-align on strict-alignment targets.
+SensorPipeline* pipeline(lidarwx_sensor_t* s) {
+  return std::launder(static_cast<SensorPipeline*>(static_cast<void*>(s->storage.bytes)));
+}
+const SensorPipeline* pipeline(const lidarwx_sensor_t* s) {
+  return std::launder(
+      static_cast<const SensorPipeline*>(static_cast<const void*>(s->storage.bytes)));
+}
+
+bool ready(const lidarwx_sensor_t* s) { return s != nullptr && s->magic == kMagic; }
+
+}  // namespace
+
+extern "C" {
+
+int lidarwx_sensor_init(lidarwx_sensor_t* sensor) {
+  if (sensor == nullptr) {
+    return LIDARWX_INVALID_ARGUMENT;
+  }
+  sensor->magic = 0U;
+  sensor->completed = 0U;
+  // Trivially destructible (asserted above), so constructing over an old pipeline is fine.
+  auto* p = ::new (static_cast<void*>(sensor->storage.bytes)) SensorPipeline;  // device-code-ok: placement new into caller-owned storage, no heap
+  const lidarwx::Status status = p->configure(lidarwx::PipelineConfig{});
+  if (status == lidarwx::Status::ok) {
+    sensor->magic = kMagic;
+  }
+  return static_cast<int>(status);
+}
+
+unsigned lidarwx_sensor_feed(lidarwx_sensor_t* sensor, const uint8_t* data, size_t size,
+                             int64_t host_time_us) {
+  if (!ready(sensor)) {
+    return 0U;
+  }
+  // A null data pointer is counted as wrong_size by the pipeline, like any bad datagram.
+  const lidarwx::DatagramOutcome outcome =
+      pipeline(sensor)->process_datagram(data, size, host_time_us);
+  sensor->completed = outcome.frames_completed;
+  return outcome.frames_completed;
+}
+
+unsigned lidarwx_sensor_flush(lidarwx_sensor_t* sensor) {
+  if (!ready(sensor)) {
+    return 0U;
+  }
+  sensor->completed = pipeline(sensor)->flush();
+  return sensor->completed;
+}
+
+int lidarwx_sensor_frame(const lidarwx_sensor_t* sensor, unsigned i, lidarwx_frame_t* out) {
+  if (!ready(sensor) || out == nullptr || i >= sensor->completed) {
+    return LIDARWX_INVALID_ARGUMENT;
+  }
+  const lidarwx::FrameResult& frame =
+      pipeline(sensor)->completed_frame(static_cast<std::uint8_t>(i));
+  out->index = frame.info.index;
+  out->complete = frame.info.complete ? 1U : 0U;
+  out->coverage_cdeg = frame.info.coverage_cdeg;
+  out->packets = frame.info.packets;
+  out->missing_packets = frame.info.missing_packets;
+  out->start_time_us = frame.info.start_time_us;
+  out->end_time_us = frame.info.end_time_us;
+  out->valid_mask = frame.features.valid_mask;
+  for (std::size_t f = 0; f < lidarwx::kFeatureCount; ++f) {
+    out->features[f] = frame.features.value[f];
+  }
+  return LIDARWX_OK;
+}
+
+int lidarwx_sensor_counters(const lidarwx_sensor_t* sensor, lidarwx_counters_t* out) {
+  if (!ready(sensor) || out == nullptr) {
+    return LIDARWX_INVALID_ARGUMENT;
+  }
+  const lidarwx::DecodeCounters& c = pipeline(sensor)->counters();
+  // Field by field: the C struct must not depend on the C++ layout.
+  static_assert(sizeof(lidarwx_counters_t) == sizeof(lidarwx::DecodeCounters),
+                "a DecodeCounters field was added or removed: update lidarwx_counters_t");
+  out->datagrams = c.datagrams;
+  out->data_packets = c.data_packets;
+  out->position_packets = c.position_packets;
+  out->wrong_size = c.wrong_size;
+  out->bad_block_flag = c.bad_block_flag;
+  out->bad_azimuth = c.bad_azimuth;
+  out->unknown_return_mode = c.unknown_return_mode;
+  out->return_mode_mismatch = c.return_mode_mismatch;
+  out->non_monotonic_azimuth = c.non_monotonic_azimuth;
+  out->dual_pair_mismatch = c.dual_pair_mismatch;
+  out->bad_timestamp = c.bad_timestamp;
+  out->timestamp_regressions = c.timestamp_regressions;
+  out->awaiting_detection = c.awaiting_detection;
+  out->unsupported_sensor = c.unsupported_sensor;
+  out->missing_packets = c.missing_packets;
+  out->frames = c.frames;
+  out->incomplete_frames = c.incomplete_frames;
+  out->overlong_frames = c.overlong_frames;
+  out->points_refused = c.points_refused;
+  return LIDARWX_OK;
+}
+
+}  // extern "C"

@@ -1,0 +1,113 @@
+#!/usr/bin/env python3
+"""End-to-end checks of the lidarwx command-line tool on the bundled recordings.
+
+Usage: test_cli.py LIDARWX_BINARY TEST_DATA_DIR
+Prints 'N passed, N failed' and exits non-zero on any failure.
+"""
+import csv
+import io
+import os
+import subprocess
+import sys
+import tempfile
+
+FEATURES = ["n_echo1", "n_echo2", "n_echo3", "mean_r_echo1", "mean_r_echo2", "mean_r_echo3",
+            "mean_echo", "var_echo", "mean_r", "mean_phi", "mean_theta", "var_intensity",
+            "mean_intensity", "eig_x", "eig_y", "eig_z"]
+
+BIN, DATA = sys.argv[1], sys.argv[2]
+results = []
+
+
+def run(*args):
+    return subprocess.run([BIN, *args], capture_output=True, text=True, timeout=120)
+
+
+def check(name, condition, detail=""):
+    results.append(condition)
+    print(("ok   " if condition else "FAIL ") + name + ("" if condition else f": {detail}"))
+
+
+def one_line_error(proc, must_mention):
+    lines = [l for l in proc.stderr.splitlines() if l.strip()]
+    return proc.returncode != 0 and len(lines) == 1 and must_mention in lines[0], proc.stderr
+
+
+einride = os.path.join(DATA, "einride_strongest_400pkts.bin")
+veloview = os.path.join(DATA, "veloview_strongest_20hz_first400.pcap")
+
+# features: header, one row per frame, 16 named features, byte-identical between runs
+first = run("features", einride, "--format", "csv")
+second = run("features", einride, "--format", "csv")
+check("features exits 0", first.returncode == 0, first.stderr)
+rows = list(csv.DictReader(io.StringIO(first.stdout)))
+header = first.stdout.splitlines()[0].split(",")
+check("features header names the 16 features in order", header[4:20] == FEATURES, header)
+check("features header starts with frame bookkeeping",
+      header[:4] == ["frame", "start_time", "coverage", "complete"], header)
+check("features has one row per frame (7 for 400 packets)", len(rows) == 7, len(rows))
+complete = [r for r in rows if r["complete"] == "1"]
+check("complete frames have full coverage", complete and all(r["coverage"] == "1.0000" for r in complete),
+      [r["coverage"] for r in rows])
+check("features output is byte-identical from run to run", first.stdout == second.stdout)
+only = run("features", einride, "--format", "csv", "--complete-only")
+check("--complete-only keeps the complete frames",
+      len(only.stdout.splitlines()) - 1 == len(complete), only.stdout[:200])
+roi = run("features", einride, "--format", "csv", "--roi-x-min", "-20", "--roi-y-min", "-20",
+          "--roi-y-max", "20")
+wide = list(csv.DictReader(io.StringIO(roi.stdout)))
+check("ROI options change the features",
+      roi.returncode == 0 and float(wide[2]["n_echo1"]) > float(rows[2]["n_echo1"]),
+      (wide[2]["n_echo1"], rows[2]["n_echo1"]))
+table = run("features", veloview)
+check("table format prints an aligned header", table.returncode == 0 and table.stdout.split()[0] == "frame",
+      table.stderr)
+
+# decode: columns, frame filter, pcap with position packets
+dec = run("decode", veloview, "--format", "csv", "--frame", "2")
+drows = list(csv.DictReader(io.StringIO(dec.stdout)))
+check("decode exits 0", dec.returncode == 0, dec.stderr)
+check("decode columns", dec.stdout.splitlines()[0] ==
+      "frame,x,y,z,distance,azimuth,elevation,laser,echo,intensity", dec.stdout[:100])
+check("--frame keeps one frame", drows and all(r["frame"] == "2" for r in drows), len(drows))
+check("decoded points are single-return echo 1", all(r["echo"] == "1" for r in drows))
+check("position packets are counted, not errors", "position packets" in dec.stderr and
+      "position packets 0," not in dec.stderr, dec.stderr)
+
+# errors: one line naming the file, non-zero exit
+with tempfile.TemporaryDirectory() as tmp:
+    missing = os.path.join(tmp, "nope.pcap")
+    ok, detail = one_line_error(run("features", missing), missing)
+    check("missing file: one-line error naming it", ok and "No such file" in detail, detail)
+    text = os.path.join(tmp, "notes.txt")
+    with open(text, "w") as f:
+        f.write("this is not a capture\n" * 10)
+    ok, detail = one_line_error(run("decode", text), text)
+    check("non-lidar file: one-line error naming it", ok, detail)
+    ok, detail = one_line_error(run("features", tmp), tmp)
+    check("directory: one-line error naming it", ok, detail)
+    empty = os.path.join(tmp, "empty.bin")
+    open(empty, "w").close()
+    ok, detail = one_line_error(run("features", empty), empty)
+    check("empty file: one-line error naming it", ok, detail)
+    unreadable = os.path.join(tmp, "secret.pcap")
+    with open(unreadable, "wb") as f:
+        f.write(open(einride, "rb").read(1206))
+    os.chmod(unreadable, 0)
+    if os.geteuid() != 0:
+        ok, detail = one_line_error(run("features", unreadable), unreadable)
+        check("unreadable file: one-line error naming it", ok, detail)
+    else:
+        print("skip unreadable-file check: running as root, which can read mode-0 files")
+hdl = os.path.join(DATA, "rustlidar_hdl32e_first120.pcap")
+ok, detail = one_line_error(run("features", hdl), "hdl32e")
+check("HDL-32E recording is refused with the detected model", ok, detail)
+ok, detail = one_line_error(run("features", einride, "--roi-x-min", "30"), "ROI")
+check("an empty ROI is a one-line error", ok, detail)
+bad = run("features")
+check("a usage error exits 2", bad.returncode == 2, bad.returncode)
+
+passed = sum(results)
+failed = len(results) - passed
+print(f"{passed} passed, {failed} failed")
+sys.exit(0 if failed == 0 else 1)

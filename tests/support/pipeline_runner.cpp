@@ -1,0 +1,70 @@
+#include "support/pipeline_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include "lidarwx/linux/capture_reader.hpp"
+
+namespace lidarwx::test {
+namespace {
+
+void feed(SensorPipeline& pipeline, const std::uint8_t* data, std::size_t size,
+          std::int64_t host_time, bool collect_points, RunOutput& out) {
+  static PointBuffer<vlp16::kMaxReturnsPerPacket> points;
+  points.clear();
+  const DatagramOutcome o =
+      pipeline.process_datagram(data, size, host_time, collect_points ? &points : nullptr);
+  if (collect_points && o.decoded) {
+    const std::uint32_t after = pipeline.open_frame_index();
+    const std::uint32_t before =
+        o.frames_completed > 0
+            ? pipeline.completed_frame(static_cast<std::uint8_t>(o.frames_completed - 1)).info.index
+            : after;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const std::uint32_t frame = i < o.first_point_of_next_frame ? before : after;
+      if (out.frame_points.size() <= frame) {
+        out.frame_points.resize(frame + 1);
+      }
+      out.frame_points[frame].push_back(points[i]);
+    }
+  }
+  for (std::uint8_t i = 0; i < o.frames_completed; ++i) {
+    out.frames.push_back(pipeline.completed_frame(i));
+  }
+}
+
+}  // namespace
+
+RunOutput run_packets(SensorPipeline& pipeline, const std::vector<Packet>& packets,
+                      bool collect_points, bool flush) {
+  RunOutput out;
+  for (const Packet& p : packets) {
+    feed(pipeline, p.data(), p.size(), kNoHostTime, collect_points, out);
+  }
+  if (flush && pipeline.flush() == 1) {
+    out.frames.push_back(pipeline.completed_frame(0));
+  }
+  return out;
+}
+
+std::string test_data_path(const std::string& name) {
+  return std::string(LIDARWX_TEST_DATA_DIR) + "/" + name;
+}
+
+RunOutput run_recording(SensorPipeline& pipeline, const std::string& name, bool collect_points) {
+  RunOutput out;
+  std::vector<host::RecordedDatagram> datagrams;
+  std::string error;
+  if (!host::read_recording(test_data_path(name), host::CaptureOptions{}, &datagrams, &error)) {
+    ADD_FAILURE() << error;
+    return out;
+  }
+  for (const host::RecordedDatagram& d : datagrams) {
+    feed(pipeline, d.bytes.data(), d.bytes.size(), d.host_time_us, collect_points, out);
+  }
+  if (pipeline.flush() == 1) {
+    out.frames.push_back(pipeline.completed_frame(0));
+  }
+  return out;
+}
+
+}  // namespace lidarwx::test

@@ -1,0 +1,117 @@
+#include "support/reference_features.hpp"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+
+namespace lidarwx::test {
+namespace {
+
+struct Sample {
+  double x, y, z, r, phi, theta, intensity;
+  int echo;
+};
+
+}  // namespace
+
+ReferenceFeatures reference_features(const std::vector<Point>& frame_points, const RoiBox& roi,
+                                     DualCounting counting) {
+  // Expand every ROI point into the samples the paper counts.
+  std::vector<Sample> samples;
+  for (const Point& p : frame_points) {
+    if (!roi.contains(p)) {
+      continue;
+    }
+    // REP-103 azimuth in degrees, (-180, 180]: atan2 of the beam direction.
+    double phi = -static_cast<double>(p.azimuth_cdeg) / 100.0;
+    if (phi <= -180.0) {
+      phi += 360.0;
+    }
+    Sample s{p.x_mm / 1000.0, p.y_mm / 1000.0, p.z_mm / 1000.0, p.distance_mm / 1000.0, phi,
+             p.elevation_cdeg / 100.0, static_cast<double>(p.intensity), 1};
+    if (p.echo == kEchoBoth) {
+      samples.push_back(s);
+      if (counting == DualCounting::paper) {
+        s.echo = 2;
+        samples.push_back(s);
+      }
+    } else {
+      s.echo = p.echo == kEcho2 ? 2 : 1;
+      samples.push_back(s);
+    }
+  }
+  ReferenceFeatures f;
+  std::array<double, 3> n_echo{};
+  std::array<double, 3> sum_r_echo{};
+  for (const Sample& s : samples) {
+    n_echo[static_cast<std::size_t>(s.echo - 1)] += 1.0;
+    sum_r_echo[static_cast<std::size_t>(s.echo - 1)] += s.r;
+  }
+  for (std::size_t e = 0; e < 3; ++e) {
+    f.value[e] = n_echo[e];
+    f.valid[e] = true;
+    if (n_echo[e] > 0.0) {
+      f.value[3 + e] = sum_r_echo[e] / n_echo[e];
+      f.valid[3 + e] = true;
+    }
+  }
+  const double n = static_cast<double>(samples.size());
+  if (samples.empty()) {
+    return f;
+  }
+  auto mean_of = [&](auto get) {
+    double sum = 0.0;
+    for (const Sample& s : samples) sum += get(s);
+    return sum / n;
+  };
+  auto var_of = [&](auto get) {
+    const double m = mean_of(get);
+    double sum = 0.0;
+    for (const Sample& s : samples) sum += (get(s) - m) * (get(s) - m);
+    return sum / n;
+  };
+  auto set = [&](std::size_t i, double v) {
+    f.value[i] = v;
+    f.valid[i] = true;
+  };
+  set(6, mean_of([](const Sample& s) { return static_cast<double>(s.echo); }));
+  set(7, var_of([](const Sample& s) { return static_cast<double>(s.echo); }));
+  set(8, mean_of([](const Sample& s) { return s.r; }));
+  set(9, mean_of([](const Sample& s) { return s.phi; }));
+  set(10, mean_of([](const Sample& s) { return s.theta; }));
+  set(11, var_of([](const Sample& s) { return s.intensity; }));
+  set(12, mean_of([](const Sample& s) { return s.intensity; }));
+
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Sample& s : samples) mean += Eigen::Vector3d(s.x, s.y, s.z);
+  mean /= n;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Sample& s : samples) {
+    const Eigen::Vector3d d = Eigen::Vector3d(s.x, s.y, s.z) - mean;
+    cov += d * d.transpose();
+  }
+  cov /= n;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
+  const Eigen::Vector3d values = solver.eigenvalues();
+  const Eigen::Matrix3d vectors = solver.eigenvectors();
+  // Attach eigenvalues to axes by the permutation with the largest squared alignment.
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  int best = 0;
+  double best_score = -1.0;
+  for (int p = 0; p < 6; ++p) {
+    double score = 0.0;
+    for (int axis = 0; axis < 3; ++axis) {
+      score += vectors(axis, perms[p][axis]) * vectors(axis, perms[p][axis]);
+    }
+    if (score > best_score + 1e-12) {
+      best_score = score;
+      best = p;
+    }
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    set(static_cast<std::size_t>(13 + axis), std::max(0.0, values(perms[best][axis])));
+  }
+  return f;
+}
+
+}  // namespace lidarwx::test

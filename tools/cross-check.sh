@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Cross builds: (a) bare-metal Cortex-M7 device library + firmware shim, with the linked
+# image's footprint; (b) aarch64 Linux, unit tests run under qemu-user through ctest.
+# Needs the cross toolchains and qemu-user already installed (this script installs nothing).
+# Usage: tools/cross-check.sh   (from anywhere; build dirs are under the repo's build/)
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+jobs="$(nproc 2>/dev/null || echo 2)"
+
+for tool in arm-none-eabi-g++ arm-none-eabi-size aarch64-linux-gnu-g++; do
+  if ! command -v "$tool" >/dev/null 2>&1; then
+    echo "cross-check: error: '$tool' not found on PATH (install the cross toolchains first)" >&2
+    exit 1
+  fi
+done
+# The aarch64 toolchain file names this exact path as the ctest emulator.
+if [[ ! -x /usr/bin/qemu-aarch64 ]]; then
+  echo "cross-check: error: /usr/bin/qemu-aarch64 not found (install qemu-user)" >&2
+  exit 1
+fi
+
+# The device-code check runs python at build time; prefer the system interpreter.
+python_arg=()
+if [[ -x /usr/bin/python3 ]]; then
+  python_arg=(-DPython3_EXECUTABLE=/usr/bin/python3)
+fi
+
+echo "== arm-none-eabi (Cortex-M7): configure and build =="
+cmake -S . -B build/arm-m7 -DCMAKE_TOOLCHAIN_FILE="$root/toolchains/arm-none-eabi.cmake" \
+  -DCMAKE_BUILD_TYPE=MinSizeRel "${python_arg[@]}"
+cmake --build build/arm-m7 -j "$jobs"
+# Sized here as well as in the image's POST_BUILD step, which runs only on a relink.
+arm_out=build/arm-m7/firmware_shim
+echo
+echo "== Cortex-M7 footprint (bytes; flash = text + data, RAM = data + bss) =="
+echo "-- linked image, --gc-sections (startup and newlib-nano included):"
+arm-none-eabi-size "$arm_out/lidarwx_m7_image.elf"
+echo "-- static libraries, unlinked (every object, before --gc-sections):"
+arm-none-eabi-size --totals "$arm_out/liblidarwx_firmware_shim.a" build/arm-m7/liblidarwx.a
+echo
+
+echo "== aarch64-linux-gnu: configure, build, test under qemu =="
+cmake -S . -B build/aarch64 -DCMAKE_TOOLCHAIN_FILE="$root/toolchains/aarch64-linux-gnu.cmake" \
+  -DCMAKE_BUILD_TYPE=Release -DLIDARWX_BUILD_TESTS=ON "${python_arg[@]}"
+cmake --build build/aarch64 -j "$jobs"
+# --no-tests=ignore: a tree without tests yet is not a failure; a failing test is.
+(cd build/aarch64 && ctest --output-on-failure --no-tests=ignore -j "$jobs")
+
+echo "cross-check: OK"

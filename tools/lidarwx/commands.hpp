@@ -1,0 +1,16 @@
+// Subcommands of the lidarwx tool. Each registers itself on the app and returns the
+// callback that runs it (exit code: 0 ok, 1 failure).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace lidarwx::cli {
+
+using Command = std::function<int()>;
+
+Command add_decode_command(CLI::App& app);
+Command add_features_command(CLI::App& app);
+
+}  // namespace lidarwx::cli

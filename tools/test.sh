@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# The test job: installs what it needs, then
+#  1. host build (warnings are errors on device code) and every test with ctest;
+#  2. cross builds: Cortex-M7 footprint, aarch64 unit tests under qemu-user;
+#  3. speed and size numbers: callgrind instructions per packet.
+# Usage: tools/test.sh
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+
+tools/install-deps.sh --cross
+
+echo "== host build and tests =="
+cmake --preset dev
+cmake --build --preset dev -j "$(nproc)"
+ctest --preset dev
+
+echo
+tools/cross-check.sh
+
+echo
+echo "== instructions per packet (callgrind) =="
+cmake --preset release >/dev/null
+cmake --build --preset release -j "$(nproc)" >/dev/null
+tools/callgrind-per-packet.sh build/release
