@@ -74,6 +74,11 @@ check("decoded points are single-return echo 1", all(r["echo"] == "1" for r in d
 check("position packets are counted, not errors", "position packets" in dec.stderr and
       "position packets 0," not in dec.stderr, dec.stderr)
 
+# early VLP-16 firmware (product byte 0x21): the host looks ahead, so no packet is lost
+old = run("decode", os.path.join(DATA, "rustlidar_strongest_2014_factory0x21.pcap"), "--format", "csv")
+check("0x21 VLP-16 decodes every data packet on the host", old.returncode == 0 and
+      "data packets 84," in old.stderr and "sensor vlp16" in old.stderr, old.stderr)
+
 # errors: one line naming the file, non-zero exit
 with tempfile.TemporaryDirectory() as tmp:
     missing = os.path.join(tmp, "nope.pcap")
@@ -104,6 +109,8 @@ ok, detail = one_line_error(run("features", hdl), "hdl32e")
 check("HDL-32E recording is refused with the detected model", ok, detail)
 ok, detail = one_line_error(run("features", einride, "--roi-x-min", "30"), "ROI")
 check("an empty ROI is a one-line error", ok, detail)
+ok, detail = one_line_error(run("features", veloview, "--port", "9999"), "try --port 2368")
+check("wrong port: the error names the port that carries lidar data", ok, detail)
 bad = run("features")
 check("a usage error exits 2", bad.returncode == 2, bad.returncode)
 

@@ -110,8 +110,14 @@ class PcapReader final : public CaptureReader {
       }
       ++stats_.records;
       UdpView udp;
-      if (header->caplen < header->len || !extract_udp(frame, header->caplen, linktype_, &udp) ||
-          (udp.dst_port != options_.data_port && udp.dst_port != options_.position_port)) {
+      if (header->caplen < header->len || !extract_udp(frame, header->caplen, linktype_, &udp)) {
+        ++stats_.ignored;
+        continue;
+      }
+      if (udp.dst_port != options_.data_port && udp.dst_port != options_.position_port) {
+        if (udp.size == vlp16::kDataPacketSize) {
+          ++stats_.data_sized_on_other_ports[udp.dst_port];
+        }
         ++stats_.ignored;
         continue;
       }

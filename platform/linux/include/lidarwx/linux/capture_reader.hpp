@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,8 @@ struct CaptureStats {
   std::uint64_t records = 0;    ///< link-layer frames (pcap) or payloads (raw) read
   std::uint64_t delivered = 0;  ///< UDP datagrams handed out
   std::uint64_t ignored = 0;    ///< other protocols, other ports, truncated or fragmented
+  /// 1206-byte UDP payloads seen on ports other than the data port (a hint for --port).
+  std::map<std::uint16_t, std::uint64_t> data_sized_on_other_ports;
 };
 
 /// Where the UDP payload of one captured link-layer frame lies.
