@@ -11,11 +11,17 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(LIDARWX_DEVICE_ONLY "Build only the device library and the firmware shim" OFF)
 option(LIDARWX_BUILD_TESTS "Build the unit tests" ON)
 option(LIDARWX_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(LIDARWX_BUILD_FUZZERS "Build the libFuzzer targets (clang; adds ASan and UBSan)" OFF)
 option(LIDARWX_USE_SYSTEM_GTEST "Use an installed GoogleTest instead of /usr/src/googletest" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LidarwxWarnings)
 include(GNUInstallDirs)
+
+if(LIDARWX_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # ---- device library: no heap, no exceptions, no RTTI, no clock ---------------------------
 add_library(lidarwx_device STATIC
@@ -53,6 +59,9 @@ if(NOT LIDARWX_DEVICE_ONLY)
   if(LIDARWX_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
+  endif()
+  if(LIDARWX_BUILD_FUZZERS)
+    add_subdirectory(tests/fuzz)
   endif()
   if(LIDARWX_BUILD_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
     add_subdirectory(bench)

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The test job: installs what it needs, then
 #  1. host build (warnings are errors on device code) and every test with ctest;
-#  2. cross builds: Cortex-M7 footprint, aarch64 unit tests under qemu-user;
-#  3. speed and size numbers: callgrind instructions per packet.
+#  2. libFuzzer runs of the packet and capture parsers under ASan and UBSan;
+#  3. cross builds: Cortex-M7 footprint, aarch64 unit tests under qemu-user;
+#  4. speed and size numbers: callgrind instructions per packet.
 # Usage: tools/test.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,6 +15,10 @@ echo "== host build and tests =="
 cmake --preset dev
 cmake --build --preset dev -j "$(nproc)"
 ctest --preset dev
+
+echo
+echo "== fuzzing with ASan and UBSan =="
+tools/fuzz.sh 30
 
 echo
 tools/cross-check.sh
