@@ -87,6 +87,12 @@ add_test(NAME device_code_check_on_the_real_tree
           ${PROJECT_SOURCE_DIR})
 
 if(NOT CMAKE_CROSSCOMPILING)
+  # find_package(lidarwx) works for a downstream project after cmake --install.
+  add_test(NAME package_install_and_consume
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+            -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.cmake)
   # The command-line tool: output shape, determinism and error messages.
   add_test(NAME cli_tests
     COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
