@@ -68,6 +68,36 @@ Status validate(const RoiBox& box) {
   return Status::ok;
 }
 
+RoiMoments RoiAccumulator::moments(DualCounting counting) const {
+  const Sums& a = sums_[0];   // echo 1 only
+  const Sums& b = sums_[1];   // echo 2 only
+  const Sums& both = sums_[2];
+  const bool paper = counting == DualCounting::paper;
+  const std::int64_t w = paper ? 2 : 1;
+  RoiMoments m;
+  m.count[0] = a.n + both.n;
+  m.count[1] = b.n + (paper ? both.n : 0U);
+  m.count[2] = 0;
+  m.sum_range_mm[0] = a.sum_range_mm + both.sum_range_mm;
+  m.sum_range_mm[1] = b.sum_range_mm + (paper ? both.sum_range_mm : 0U);
+  m.sum_range_mm[2] = 0;
+  const auto uw = static_cast<std::uint64_t>(w);
+  m.sum_phi_cdeg = a.sum_phi_cdeg + b.sum_phi_cdeg + w * both.sum_phi_cdeg;
+  m.sum_theta_cdeg = a.sum_theta_cdeg + b.sum_theta_cdeg + w * both.sum_theta_cdeg;
+  m.sum_intensity = a.sum_intensity + b.sum_intensity + uw * both.sum_intensity;
+  m.sum_intensity_sq = a.sum_intensity_sq + b.sum_intensity_sq + uw * both.sum_intensity_sq;
+  m.sum_x = a.sum_x + b.sum_x + w * both.sum_x;
+  m.sum_y = a.sum_y + b.sum_y + w * both.sum_y;
+  m.sum_z = a.sum_z + b.sum_z + w * both.sum_z;
+  m.sum_xx = a.sum_xx + b.sum_xx + w * both.sum_xx;
+  m.sum_yy = a.sum_yy + b.sum_yy + w * both.sum_yy;
+  m.sum_zz = a.sum_zz + b.sum_zz + w * both.sum_zz;
+  m.sum_xy = a.sum_xy + b.sum_xy + w * both.sum_xy;
+  m.sum_xz = a.sum_xz + b.sum_xz + w * both.sum_xz;
+  m.sum_yz = a.sum_yz + b.sum_yz + w * both.sum_yz;
+  return m;
+}
+
 void RoiPrefilter::configure(const RoiBox& box, const LaserGeometry& geometry) {
   const Direction corners[4] = {
       {static_cast<double>(box.x_min_mm), static_cast<double>(box.y_min_mm)},

@@ -55,7 +55,6 @@ Status SensorPipeline::configure(const PipelineConfig& config) {
   geometry_ = sensor_ == SensorModel::unknown ? &kVlp16Geometry : laser_geometry(sensor_);
   prefilter_.configure(config_.roi, *geometry_);
   accumulator_.reset();
-  accumulator_.set_counting(config_.dual_counting);
   detector_.reset();
   counters_ = DecodeCounters{};
   frame_ = FrameInfo{};
@@ -70,38 +69,86 @@ Status SensorPipeline::configure(const PipelineConfig& config) {
   return Status::ok;
 }
 
-// The decoder's visitor. Without points it is the hot path: one comparison rejects most
-// returns; with points every return gets its full geometry.
-template <bool kWithPoints>
-struct SensorPipeline::ReturnVisitor {
+// Visitor for the slow path with a point buffer: full geometry for every return.
+struct SensorPipeline::PointVisitor {
   SensorPipeline& self;
   std::uint16_t azimuth = 0;
   std::uint16_t step = 0;
-  std::uint16_t max_raw = 0;
 
   void begin_group(std::uint16_t group_azimuth, std::uint16_t group_step) {
     azimuth = group_azimuth;
     step = group_step;
-    max_raw = self.prefilter_.max_distance_raw(group_azimuth);
+    self.on_group(group_azimuth);
   }
 
-  void begin_sequence(std::uint16_t sequence_azimuth) { self.on_sequence(sequence_azimuth); }
+  void begin_sequence(std::uint16_t) {}
 
   void on_return(std::uint32_t record, std::uint16_t distance_raw, std::uint8_t intensity,
                  std::uint8_t echo) {
-    if (!kWithPoints && distance_raw > max_raw) {
-      return;
-    }
     const Point p = vlp16::make_point(*self.geometry_, record & 15U, distance_raw, intensity,
                                       vlp16::interpolate_azimuth(azimuth, step, record), echo);
-    if (kWithPoints && self.points_->push(p) != Status::ok) {
+    if (self.points_->push(p) != Status::ok) {
       count_up(self.counters_.points_refused);
     }
-    if (distance_raw <= max_raw && self.config_.roi.contains(p)) {
+    if (self.config_.roi.contains(p)) {
       self.accumulator_.add(p);
     }
   }
 };
+
+void SensorPipeline::add_if_inside(std::uint32_t record, std::uint16_t distance_raw,
+                                   std::uint8_t intensity, std::uint16_t azimuth,
+                                   std::uint16_t step, std::uint8_t echo) {
+  const Point p = vlp16::make_point(*geometry_, record & 15U, distance_raw, intensity,
+                                    vlp16::interpolate_azimuth(azimuth, step, record), echo);
+  if (config_.roi.contains(p)) {
+    accumulator_.add(p);
+  }
+}
+
+// The hot path without a point buffer: the same traversal and dual-return rule as
+// vlp16::walk_returns, specialised so that a record the prefilter rejects costs a load and
+// a comparison (a dual pair: two loads, one comparison of their minimum). The 16 records
+// of a firing sequence are unrolled; the mode is a template parameter, not a test per record.
+template <bool kDual>
+void SensorPipeline::accumulate_groups(const std::uint8_t* payload,
+                                       const vlp16::PacketLayout& layout) {
+  for (std::uint32_t g = 0; g < layout.groups; ++g) {
+    const std::uint16_t az = layout.azimuth[g];
+    const std::uint16_t step = layout.step[g];
+    on_group(az);
+    const std::uint16_t max_raw = prefilter_.max_distance_raw(az);
+    const std::size_t first_block = kDual ? 2U * g : g;
+    const std::uint8_t* rec = vlp16::record_at(payload, first_block, 0);
+#pragma GCC unroll 32
+    for (std::uint32_t k = 0; k < vlp16::kRecordsPerBlock; ++k, rec += vlp16::kRecordSize) {
+      const std::uint16_t d = vlp16::read_u16(rec);
+      const auto d_out = static_cast<std::uint16_t>(d - 1U);  // 0 wraps to 65535
+      if constexpr (!kDual) {
+        if (d_out < max_raw) {
+          add_if_inside(k, d, rec[2], az, step, kEcho1);
+        }
+      } else {
+        const std::uint8_t* strongest = rec + vlp16::kBlockSize;
+        const std::uint16_t ds = vlp16::read_u16(strongest);
+        const auto ds_out = static_cast<std::uint16_t>(ds - 1U);
+        if ((d_out < ds_out ? d_out : ds_out) >= max_raw) {
+          continue;  // neither return can lie in the ROI
+        }
+        if (ds == d) {
+          add_if_inside(k, d, strongest[2], az, step, kEchoBoth);
+          continue;
+        }
+        if (ds_out < max_raw) {
+          add_if_inside(k, ds, strongest[2], az, step, kEcho1);
+        }
+        if (d_out < max_raw) {
+          add_if_inside(k, d, rec[2], az, step, kEcho2);
+        }
+      }
+    }
+  }
+}
 
 SensorModel SensorPipeline::resolve_sensor(std::uint8_t product_byte, std::uint32_t timestamp_us,
                                            std::uint32_t groups) {
@@ -200,11 +247,12 @@ DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::
   count_up(counters_.data_packets);
 
   if (points != nullptr) {
-    ReturnVisitor<true> visitor{*this};
+    PointVisitor visitor{*this};
     vlp16::walk_returns(data, layout, visitor);
+  } else if (layout.mode == ReturnMode::dual) {
+    accumulate_groups<true>(data, layout);
   } else {
-    ReturnVisitor<false> visitor{*this};
-    vlp16::walk_returns(data, layout, visitor);
+    accumulate_groups<false>(data, layout);
   }
   outcome.decoded = true;
   outcome.frames_completed = completed_count_;
@@ -214,7 +262,7 @@ DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::
   return outcome;
 }
 
-void SensorPipeline::on_sequence(std::uint16_t azimuth_cdeg) {
+void SensorPipeline::on_group(std::uint16_t azimuth_cdeg) {
   const std::uint32_t rel =
       (std::uint32_t{azimuth_cdeg} + kFullTurnCdeg - config_.cut_azimuth_cdeg) % kFullTurnCdeg;
   if (have_sequence_) {
@@ -265,7 +313,7 @@ void SensorPipeline::finish_frame(bool ended_at_cut) {
   }
   out.info.complete = out.info.begun_at_cut && ended_at_cut && !out.info.overlong &&
                       out.info.missing_packets == 0U && out.info.coverage_cdeg == kFullTurnCdeg;
-  out.moments = accumulator_.moments();
+  out.moments = accumulator_.moments(config_.dual_counting);
   out.features = compute_features(out.moments);
   count_up(counters_.frames);
   if (!out.info.complete) {

@@ -97,16 +97,16 @@ TEST(FrameAssembly, FramesAreCutAtTheConfiguredAzimuth) {
         test::run_packets(p, test::make_stream(spec, 300, five_metres(spec.mode)), true);
     ASSERT_GE(out.frame_points.size(), 3U);
     for (std::size_t f = 1; f + 1 < out.frame_points.size(); ++f) {
-      // A frame starts at the first firing sequence at or past the cut: its first point
-      // lies within one block step (plus the in-sequence spread) after the cut.
+      // A frame starts at the first azimuth group (block) at or past the cut: its first
+      // point lies within one block step after the cut.
       const auto& pts = out.frame_points[f];
       ASSERT_FALSE(pts.empty());
       const std::uint32_t rel = (pts.front().azimuth_cdeg + 36000U - cut) % 36000U;
       EXPECT_LE(rel, 60U) << "cut " << cut << " frame " << f;
-      // Its last sequence starts before the cut; its later lasers may fire a few
-      // centi-degrees past it (at most 15/48 of a block step).
+      // Its last block starts before the cut; its later firings may lie past it (at most
+      // 39/48 of a block step, about 33 cdeg at 600 rpm).
       const std::uint32_t last_rel = (pts.back().azimuth_cdeg + 36000U - cut) % 36000U;
-      EXPECT_TRUE(last_rel >= 35900U || last_rel <= 15U) << "cut " << cut << " frame " << f;
+      EXPECT_TRUE(last_rel >= 35900U || last_rel <= 33U) << "cut " << cut << " frame " << f;
     }
   }
 }

@@ -21,11 +21,17 @@ struct RoiBox {
   std::int32_t z_max_mm = 200000;
   std::uint32_t min_range_mm = 0;  ///< returns closer than this along the beam are outside
 
-  /// Inclusive on every face. Time: O(1).
+  /// Inclusive on every face. Time: O(1), one unsigned comparison per axis (a value
+  /// below the minimum wraps to a large unsigned difference).
   bool contains(const Point& p) const {
-    return p.x_mm >= x_min_mm && p.x_mm <= x_max_mm && p.y_mm >= y_min_mm &&
-           p.y_mm <= y_max_mm && p.z_mm >= z_min_mm && p.z_mm <= z_max_mm &&
-           p.distance_mm >= min_range_mm;
+    return within(p.x_mm, x_min_mm, x_max_mm) && within(p.y_mm, y_min_mm, y_max_mm) &&
+           within(p.z_mm, z_min_mm, z_max_mm) && p.distance_mm >= min_range_mm;
+  }
+
+ private:
+  static bool within(std::int32_t v, std::int32_t lo, std::int32_t hi) {
+    return static_cast<std::uint32_t>(v) - static_cast<std::uint32_t>(lo) <=
+           static_cast<std::uint32_t>(hi) - static_cast<std::uint32_t>(lo);
   }
 };
 
@@ -87,59 +93,60 @@ enum class DualCounting : std::uint8_t {
   distinct,   ///< once, as echo 1
 };
 
-/// Adds ROI points one at a time. Time: O(1) per point, about 20 multiply-adds.
+/// Adds ROI points one at a time and combines them into RoiMoments at frame end.
+///
+/// Points are summed in three groups by echo membership (echo 1 only, echo 2 only, both:
+/// an identical dual pair), so the hot path has neither a branch on the counting mode nor
+/// a weight multiply; moments() applies the weights. Time: O(1) per point, 6 products and
+/// 15 additions. Memory: 4 x 136 bytes.
 class RoiAccumulator {
  public:
-  void reset() { m_ = RoiMoments{}; }
-  void set_counting(DualCounting counting) { counting_ = counting; }
+  void reset() { sums_ = {}; }
 
   /// Adds a point known to be inside the ROI.
   void add(const Point& p) {
-    std::uint32_t weight_shift = 0;
-    if (p.echo == kEchoBoth) {
-      if (counting_ == DualCounting::paper) {
-        weight_shift = 1;
-        m_.count[0] += 1U;
-        m_.count[1] += 1U;
-        m_.sum_range_mm[0] += p.distance_mm;
-        m_.sum_range_mm[1] += p.distance_mm;
-      } else {
-        m_.count[0] += 1U;
-        m_.sum_range_mm[0] += p.distance_mm;
-      }
-    } else {
-      const std::uint32_t e = p.echo == kEcho2 ? 1U : 0U;
-      m_.count[e] += 1U;
-      m_.sum_range_mm[e] += p.distance_mm;
-    }
+    // echo 1 -> group 0, echo 2 -> group 1, both -> group 2 (EchoBits minus one); group 3
+    // would only take an invalid echo value of 0 and is never read.
+    Sums& s = sums_[static_cast<std::size_t>((p.echo - 1U) & 3U)];
     const std::int64_t x = p.x_mm;
     const std::int64_t y = p.y_mm;
     const std::int64_t z = p.z_mm;
-    // REP-103 azimuth in (-18000, 18000]: straight back is +180 deg.
-    const std::int64_t phi = p.azimuth_cdeg < 18000U ? -std::int64_t{p.azimuth_cdeg}
-                                                     : 36000 - std::int64_t{p.azimuth_cdeg};
     const std::uint64_t i = p.intensity;
-    // Multiplying by 2^weight_shift keeps a single code path for both weights.
-    m_.sum_phi_cdeg += phi * (std::int64_t{1} << weight_shift);
-    m_.sum_theta_cdeg += std::int64_t{p.elevation_cdeg} * (std::int64_t{1} << weight_shift);
-    m_.sum_intensity += i << weight_shift;
-    m_.sum_intensity_sq += (i * i) << weight_shift;
-    m_.sum_x += x * (std::int64_t{1} << weight_shift);
-    m_.sum_y += y * (std::int64_t{1} << weight_shift);
-    m_.sum_z += z * (std::int64_t{1} << weight_shift);
-    m_.sum_xx += x * x * (std::int64_t{1} << weight_shift);
-    m_.sum_yy += y * y * (std::int64_t{1} << weight_shift);
-    m_.sum_zz += z * z * (std::int64_t{1} << weight_shift);
-    m_.sum_xy += x * y * (std::int64_t{1} << weight_shift);
-    m_.sum_xz += x * z * (std::int64_t{1} << weight_shift);
-    m_.sum_yz += y * z * (std::int64_t{1} << weight_shift);
+    s.n += 1U;
+    s.sum_range_mm += p.distance_mm;
+    // REP-103 azimuth in (-18000, 18000]: straight back is +180 deg.
+    s.sum_phi_cdeg += p.azimuth_cdeg < 18000U ? -std::int64_t{p.azimuth_cdeg}
+                                              : 36000 - std::int64_t{p.azimuth_cdeg};
+    s.sum_theta_cdeg += p.elevation_cdeg;
+    s.sum_intensity += i;
+    s.sum_intensity_sq += i * i;
+    s.sum_x += x;
+    s.sum_y += y;
+    s.sum_z += z;
+    s.sum_xx += x * x;
+    s.sum_yy += y * y;
+    s.sum_zz += z * z;
+    s.sum_xy += x * y;
+    s.sum_xz += x * z;
+    s.sum_yz += y * z;
   }
 
-  const RoiMoments& moments() const { return m_; }
+  /// The frame's moments with identical pairs counted as `counting` says. Time: O(1).
+  RoiMoments moments(DualCounting counting) const;
 
  private:
-  RoiMoments m_{};
-  DualCounting counting_ = DualCounting::paper;
+  struct Sums {
+    std::uint32_t n = 0;
+    std::uint64_t sum_range_mm = 0;
+    std::int64_t sum_phi_cdeg = 0;
+    std::int64_t sum_theta_cdeg = 0;
+    std::uint64_t sum_intensity = 0;
+    std::uint64_t sum_intensity_sq = 0;
+    std::int64_t sum_x = 0, sum_y = 0, sum_z = 0;
+    std::int64_t sum_xx = 0, sum_yy = 0, sum_zz = 0;
+    std::int64_t sum_xy = 0, sum_xz = 0, sum_yz = 0;
+  };
+  std::array<Sums, 4> sums_{};
 };
 
 }  // namespace lidarwx

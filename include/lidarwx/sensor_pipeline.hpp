@@ -128,10 +128,15 @@ class SensorPipeline {
   SensorModel sensor() const { return sensor_; }
 
  private:
-  template <bool kWithPoints>
-  struct ReturnVisitor;
+  struct PointVisitor;
 
-  void on_sequence(std::uint16_t azimuth_cdeg);
+  template <bool kDual>
+  void accumulate_groups(const std::uint8_t* payload, const vlp16::PacketLayout& layout);
+  void add_if_inside(std::uint32_t record, std::uint16_t distance_raw, std::uint8_t intensity,
+                     std::uint16_t azimuth, std::uint16_t step, std::uint8_t echo);
+  /// Frame cut and coverage, once per azimuth group (block, or block pair in dual mode):
+  /// a group belongs to the frame its azimuth falls in.
+  void on_group(std::uint16_t azimuth_cdeg);
   void start_frame(bool begun_at_cut);
   void finish_frame(bool ended_at_cut);
   SensorModel resolve_sensor(std::uint8_t product_byte, std::uint32_t timestamp_us,
@@ -150,7 +155,7 @@ class SensorPipeline {
   FrameInfo frame_{};
   bool frame_open_ = false;
   bool have_sequence_ = false;
-  std::uint32_t previous_rel_cdeg_ = 0;  ///< azimuth of the last sequence relative to the cut
+  std::uint32_t previous_rel_cdeg_ = 0;  ///< azimuth of the last group relative to the cut
   bool have_packet_ = false;
   std::uint32_t previous_timestamp_us_ = 0;
   std::int64_t packet_time_us_ = 0;
