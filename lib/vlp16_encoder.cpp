@@ -9,10 +9,14 @@ void write_record(std::uint8_t* packet, std::size_t block, std::size_t record, E
   rec[2] = echo.distance_raw == 0U ? std::uint8_t{0} : echo.intensity;
 }
 
-// True when a is the stronger echo (ties: the nearer one, so the choice is deterministic).
+// True when a is the stronger echo. The sensor ranks echoes by received power; the
+// intensity byte is reflectivity calibrated for range, so power ~ intensity / distance^2.
+// Compared exactly in integers: a.i * b.d^2 vs b.i * a.d^2 (< 2^8 * 2^32 = 2^40).
+// Ties go to the nearer echo, so the choice is deterministic.
 bool stronger(const Echo& a, const Echo& b) {
-  return a.intensity > b.intensity ||
-         (a.intensity == b.intensity && a.distance_raw < b.distance_raw);
+  const std::uint64_t pa = std::uint64_t{a.intensity} * b.distance_raw * b.distance_raw;
+  const std::uint64_t pb = std::uint64_t{b.intensity} * a.distance_raw * a.distance_raw;
+  return pa > pb || (pa == pb && a.distance_raw < b.distance_raw);
 }
 
 }  // namespace

@@ -35,8 +35,9 @@ void set_dual_pair(std::uint8_t* packet, std::size_t group, std::size_t record, 
 
 /// Dual mode, from all echoes of one beam (any order, zero distances ignored): last = the
 /// farthest echo; odd block = the strongest, or the second strongest if the strongest is
-/// also the last; a single echo fills both blocks identically. Ties in intensity go to
-/// the nearer echo. At most `count` <= 8 echoes are read.
+/// also the last; a single echo fills both blocks identically. "Strongest" is by received
+/// power, intensity / distance^2 (the intensity byte is range-calibrated reflectivity);
+/// ties go to the nearer echo. At most `count` <= 8 echoes are read.
 void set_dual_from_echoes(std::uint8_t* packet, std::size_t group, std::size_t record,
                           const Echo* echoes, std::size_t count);
 

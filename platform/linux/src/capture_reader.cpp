@@ -110,7 +110,9 @@ class PcapReader final : public CaptureReader {
       }
       ++stats_.records;
       UdpView udp;
-      if (header->caplen < header->len || !extract_udp(frame, header->caplen, linktype_, &udp)) {
+      // A capture cut short (caplen < len) is fine while the whole UDP datagram is in it:
+      // extract_udp checks the IP and UDP lengths against what was captured.
+      if (!extract_udp(frame, header->caplen, linktype_, &udp)) {
         ++stats_.ignored;
         continue;
       }
