@@ -1,1 +1,36 @@
+# Performance measurements (docs/performance.md). Host only: added by the top-level
+# CMakeLists.txt when LIDARWX_BUILD_BENCHMARKS is on and the build is not cross compiling.
+#
+#   lidarwx_bench_pipeline     Google Benchmark: ns per packet and the ratio to a byte-read floor
+#   lidarwx_callgrind_packets  N packets of one case, for tools/callgrind-per-packet.sh
+#
+# Meaningful numbers need -DCMAKE_BUILD_TYPE=Release (both targets warn otherwise).
 
+find_package(benchmark REQUIRED)
+
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo")
+  message(STATUS "lidarwx benchmarks: CMAKE_BUILD_TYPE is '${CMAKE_BUILD_TYPE}', "
+                 "use Release for numbers worth recording")
+endif()
+
+# Packet sets shared by both executables. The synthetic streams come from the tests'
+# packet builder, compiled here by path (it needs only the device library).
+add_library(lidarwx_bench_cases STATIC
+  bench_cases.cpp
+  ${PROJECT_SOURCE_DIR}/tests/support/packet_builder.cpp)
+target_include_directories(lidarwx_bench_cases PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(lidarwx_bench_cases PUBLIC lidarwx_device)
+target_compile_definitions(lidarwx_bench_cases PRIVATE
+  LIDARWX_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+lidarwx_host_flags(lidarwx_bench_cases)
+
+add_executable(lidarwx_bench_pipeline bench_pipeline.cpp)
+target_link_libraries(lidarwx_bench_pipeline PRIVATE lidarwx_bench_cases benchmark::benchmark)
+lidarwx_host_flags(lidarwx_bench_pipeline)
+
+# Uses valgrind/callgrind.h client requests when the header is installed (Debian: valgrind).
+add_executable(lidarwx_callgrind_packets callgrind_packets.cpp)
+target_link_libraries(lidarwx_callgrind_packets PRIVATE lidarwx_bench_cases)
+lidarwx_host_flags(lidarwx_callgrind_packets)

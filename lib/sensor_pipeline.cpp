@@ -96,7 +96,8 @@ struct SensorPipeline::PointVisitor {
   }
 };
 
-void SensorPipeline::add_if_inside(std::uint32_t record, std::uint16_t distance_raw,
+// Out of line: the unrolled loops call it from 96 places, and it is the rare path.
+[[gnu::noinline]] void SensorPipeline::add_if_inside(std::uint32_t record, std::uint16_t distance_raw,
                                    std::uint8_t intensity, std::uint16_t azimuth,
                                    std::uint16_t step, std::uint8_t echo) {
   const Point p = vlp16::make_point(*geometry_, record & 15U, distance_raw, intensity,

@@ -2,7 +2,7 @@
 // 16 features of its ROI returns) per revolution out. Points are never stored: the ROI
 // accumulator keeps integer moments only.
 //
-// Memory: sizeof(SensorPipeline) (about 2.5 KiB, see docs/performance.md), no heap, ever.
+// Memory: sizeof(SensorPipeline) (2104 bytes on x86-64, see docs/performance.md), no heap.
 // Time per datagram: O(384) returns, bounded; no clock reads, no blocking.
 #pragma once
 
