@@ -34,6 +34,14 @@ void put_be16(Bytes& b, std::size_t at, unsigned value) {
   b[at + 1] = static_cast<std::uint8_t>(value & 0xFFU);
 }
 
+// Appends by resize and copy: GCC 12 at -O3 (aarch64) misreports vector::insert of a
+// whole vector as an out-of-bounds memcpy (-Warray-bounds).
+void append(Bytes& b, const Bytes& tail) {
+  const std::size_t n = b.size();
+  b.resize(n + tail.size());
+  std::copy(tail.begin(), tail.end(), b.begin() + static_cast<std::ptrdiff_t>(n));
+}
+
 Bytes payload_of(std::size_t n) {
   Bytes p(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -47,7 +55,7 @@ Bytes udp(const Bytes& payload, unsigned dst_port) {
   put_be16(b, 0, 2368);  // source port
   put_be16(b, 2, dst_port);
   put_be16(b, 4, static_cast<unsigned>(8 + payload.size()));
-  b.insert(b.end(), payload.begin(), payload.end());
+  append(b, payload);
   return b;
 }
 
@@ -69,7 +77,7 @@ Bytes ipv4(const Bytes& udp_datagram, unsigned flags_fragment = 0x4000, unsigned
   b[17] = 255;
   b[18] = 255;
   b[19] = 255;
-  b.insert(b.end(), udp_datagram.begin(), udp_datagram.end());
+  append(b, udp_datagram);
   return b;
 }
 
@@ -79,7 +87,7 @@ Bytes ipv6(const Bytes& udp_datagram, unsigned next_header = 17) {
   put_be16(b, 4, static_cast<unsigned>(udp_datagram.size()));
   b[6] = static_cast<std::uint8_t>(next_header);
   b[7] = 64;
-  b.insert(b.end(), udp_datagram.begin(), udp_datagram.end());
+  append(b, udp_datagram);
   return b;
 }
 
@@ -90,7 +98,7 @@ Bytes ethernet(unsigned ethertype, const Bytes& inner) {
     b[6 + i] = static_cast<std::uint8_t>(0x60 + i);  // source
   }
   put_be16(b, 12, ethertype);
-  b.insert(b.end(), inner.begin(), inner.end());
+  append(b, inner);
   return b;
 }
 
@@ -99,7 +107,7 @@ Bytes tag(unsigned inner_type, const Bytes& inner) {
   Bytes b(4, 0);
   put_be16(b, 0, 5);
   put_be16(b, 2, inner_type);
-  b.insert(b.end(), inner.begin(), inner.end());
+  append(b, inner);
   return b;
 }
 
@@ -109,7 +117,7 @@ Bytes linux_sll(unsigned protocol, const Bytes& inner) {
   put_be16(b, 2, 1);  // ARPHRD_ETHER
   put_be16(b, 4, 6);  // address length
   put_be16(b, 14, protocol);
-  b.insert(b.end(), inner.begin(), inner.end());
+  append(b, inner);
   return b;
 }
 
@@ -118,7 +126,7 @@ Bytes linux_sll2(unsigned protocol, const Bytes& inner) {
   put_be16(b, 0, protocol);
   put_be16(b, 8, 1);  // ARPHRD_ETHER
   b[11] = 6;
-  b.insert(b.end(), inner.begin(), inner.end());
+  append(b, inner);
   return b;
 }
 
@@ -222,7 +230,7 @@ TEST(ExtractUdp, RawIpAndBsdLoopback) {
   ASSERT_TRUE(raw.ok);
   EXPECT_EQ(raw.payload, payload);
   Bytes null_frame = {2, 0, 0, 0};  // AF_INET, host byte order
-  null_frame.insert(null_frame.end(), ip.begin(), ip.end());
+  append(null_frame, ip);
   EXPECT_TRUE(extract(null_frame, DLT_NULL).ok);
   EXPECT_TRUE(extract(ipv6(udp(payload, 2368)), DLT_RAW).ok);
 }
@@ -511,14 +519,14 @@ TEST_F(CaptureFiles, RawFileMustStartWithABlockFlagAndHoldWholePayloads) {
   packet[0] = 0xFF;
   packet[1] = 0xEE;
   Bytes odd = packet;
-  odd.insert(odd.end(), packet.begin(), packet.end());
+  append(odd, packet);
   odd.push_back(0);  // 2413 bytes
   EXPECT_NE(open_error(write("odd.bin", odd)).find("odd.bin"), std::string::npos);
   Bytes no_flag(1206, 0);
   EXPECT_NE(open_error(write("noflag.bin", no_flag)).find("noflag.bin"), std::string::npos);
   // Two whole payloads do open.
   Bytes two = packet;
-  two.insert(two.end(), packet.begin(), packet.end());
+  append(two, packet);
   two[1206 + 5] = 42;
   std::string error;
   auto reader = CaptureReader::open(write("two.bin", two), CaptureOptions{}, &error);
