@@ -55,6 +55,13 @@ lidarwx_test(lidarwx_recording_tests
   test_golden_recordings.cpp
   test_reference_agreement.cpp)
 
+# Weather simulator: physics, scenes, packet round trips.
+file(GLOB LIDARWX_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+if(LIDARWX_SIM_TEST_SOURCES)
+  lidarwx_test(lidarwx_sim_tests ${LIDARWX_SIM_TEST_SOURCES})
+  target_link_libraries(lidarwx_sim_tests PRIVATE lidarwx_sim)
+endif()
+
 # Counts heap allocations by replacing operator new and malloc: no sanitizers here.
 lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
 

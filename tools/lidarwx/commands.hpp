@@ -12,5 +12,7 @@ using Command = std::function<int()>;
 
 Command add_decode_command(CLI::App& app);
 Command add_features_command(CLI::App& app);
+Command add_simulate_command(CLI::App& app);
+Command add_dataset_command(CLI::App& app);
 
 }  // namespace lidarwx::cli

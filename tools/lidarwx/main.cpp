@@ -14,6 +14,10 @@ int main(int argc, char** argv) {
   commands[app.get_subcommand("decode")] = decode;
   auto features = lidarwx::cli::add_features_command(app);
   commands[app.get_subcommand("features")] = features;
+  auto simulate = lidarwx::cli::add_simulate_command(app);
+  commands[app.get_subcommand("simulate")] = simulate;
+  auto dataset = lidarwx::cli::add_dataset_command(app);
+  commands[app.get_subcommand("dataset")] = dataset;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,299 @@
+// The simulator end to end: recordings in, pcaps and labels out, decoded by the library.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "lidarwx/linux/capture_reader.hpp"
+#include "lidarwx/sensor_pipeline.hpp"
+#include "lidarwx/sim/dataset.hpp"
+#include "lidarwx/sim/packet_writer.hpp"
+#include "lidarwx/sim/pcap_writer.hpp"
+#include "lidarwx/sim/simulation.hpp"
+#include "support/pipeline_runner.hpp"
+
+namespace lidarwx::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() /
+            ("lidarwx_sim_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+             "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+SimulationSpec recording_spec(const std::string& out, WeatherCondition c,
+                              vlp16::ReturnMode mode = vlp16::ReturnMode::dual) {
+  SimulationSpec s;
+  s.input_path = test::test_data_path("rustlidar_strongest_2018.pcap");
+  s.condition = c;
+  s.output_mode = mode;
+  s.seed = 7;
+  s.output_path = out;
+  return s;
+}
+
+test::RunOutput decode(const std::string& path, bool points = true) {
+  static SensorPipeline pipeline;
+  EXPECT_EQ(pipeline.configure(PipelineConfig{}), Status::ok);
+  std::vector<host::RecordedDatagram> datagrams;
+  std::string error;
+  EXPECT_TRUE(host::read_recording(path, host::CaptureOptions{}, &datagrams, &error)) << error;
+  test::RunOutput out;
+  static PointBuffer<vlp16::kMaxReturnsPerPacket> buffer;
+  for (const auto& d : datagrams) {
+    buffer.clear();
+    const DatagramOutcome o = pipeline.process_datagram(d.bytes.data(), d.bytes.size(),
+                                                        d.host_time_us, points ? &buffer : nullptr);
+    if (points) {
+      out.frame_points.resize(1);
+      for (const Point& p : buffer) out.frame_points[0].push_back(p);
+    }
+    for (std::uint8_t i = 0; i < o.frames_completed; ++i) out.frames.push_back(pipeline.completed_frame(i));
+  }
+  EXPECT_EQ(pipeline.counters().wrong_size + pipeline.counters().bad_block_flag +
+                pipeline.counters().non_monotonic_azimuth + pipeline.counters().dual_pair_mismatch,
+            0U);
+  return out;
+}
+
+TEST(Simulation, ClearWeatherKeepsEveryReturnOfARecording) {
+  TempDir dir;
+  for (const auto mode : {vlp16::ReturnMode::dual, vlp16::ReturnMode::strongest}) {
+    const std::string out = dir.file("clear.pcap");
+    SimulationResult r;
+    std::string error;
+    ASSERT_TRUE(simulate(recording_spec(out, WeatherCondition::clear(), mode), &r, &error)) << error;
+    const auto in = decode(test::test_data_path("rustlidar_strongest_2018.pcap"));
+    const auto sim = decode(out);
+    ASSERT_FALSE(sim.frame_points.empty());
+    // Single-return input: every point comes back, once (dual: as an identical pair).
+    EXPECT_EQ(sim.frame_points[0].size(), in.frame_points[0].size());
+    std::size_t both = 0;
+    for (const Point& p : sim.frame_points[0]) both += p.echo == kEchoBoth ? 1U : 0U;
+    EXPECT_EQ(both, mode == vlp16::ReturnMode::dual ? sim.frame_points[0].size() : 0U);
+  }
+}
+
+TEST(Simulation, SameSeedSameBytesOtherSeedOtherBytes) {
+  TempDir dir;
+  SimulationResult r;
+  std::string error;
+  auto spec = recording_spec(dir.file("a.pcap"), WeatherCondition::fog(30.0));
+  ASSERT_TRUE(simulate(spec, &r, &error)) << error;
+  spec.output_path = dir.file("b.pcap");
+  ASSERT_TRUE(simulate(spec, &r, &error)) << error;
+  EXPECT_EQ(slurp(dir.file("a.pcap")), slurp(dir.file("b.pcap")));
+  EXPECT_EQ(slurp(labels_path(dir.file("a.pcap"))).substr(0, 50),
+            slurp(labels_path(dir.file("b.pcap"))).substr(0, 50));
+  spec.seed = 8;
+  spec.output_path = dir.file("c.pcap");
+  ASSERT_TRUE(simulate(spec, &r, &error)) << error;
+  EXPECT_NE(slurp(dir.file("a.pcap")), slurp(dir.file("c.pcap")));
+}
+
+TEST(Simulation, LabelsNameEveryFrameTheLibraryCuts) {
+  TempDir dir;
+  const std::string out = dir.file("fog.pcap");
+  SimulationResult r;
+  std::string error;
+  ASSERT_TRUE(simulate(recording_spec(out, WeatherCondition::fog(40.0)), &r, &error)) << error;
+  std::istringstream labels(slurp(labels_path(out)));
+  std::string line;
+  std::getline(labels, line);
+  EXPECT_EQ(line, "frame,start_time,complete,condition,mor_m,rain_mm_h,seed,source,scene,return_mode");
+  std::size_t rows = 0;
+  while (std::getline(labels, line)) {
+    ++rows;
+    EXPECT_NE(line.find(",fog,40,0,7,"), std::string::npos) << line;
+    EXPECT_NE(line.find(",recording,dual"), std::string::npos) << line;
+  }
+  EXPECT_EQ(rows, decode(out, false).frames.size() + 1U);  // + the flushed last frame
+  EXPECT_EQ(rows, r.frames);
+}
+
+TEST(Simulation, FogAddsNearRangeReturnsThatGrowAsMorFalls) {
+  TempDir dir;
+  std::size_t previous_near = 0;
+  for (const double mor : {200.0, 60.0, 20.0}) {
+    const std::string out = dir.file("fog.pcap");
+    SimulationResult r;
+    std::string error;
+    ASSERT_TRUE(simulate(recording_spec(out, WeatherCondition::fog(mor)), &r, &error)) << error;
+    std::size_t near = 0;
+    const test::RunOutput decoded = decode(out);
+    for (const Point& p : decoded.frame_points[0]) {
+      near += (p.echo & kEcho1) != 0U && p.distance_mm < 5000U ? 1U : 0U;
+    }
+    EXPECT_GT(near, previous_near) << "MOR " << mor;
+    previous_near = near;
+  }
+}
+
+TEST(Simulation, BadInputsGiveAnErrorAndLeaveNoFile) {
+  TempDir dir;
+  const std::string out = dir.file("out.pcap");
+  SimulationResult r;
+  std::string error;
+  SimulationSpec s = recording_spec(out, WeatherCondition::fog(0.0));
+  EXPECT_FALSE(simulate(s, &r, &error));
+  EXPECT_NE(error.find("MOR"), std::string::npos) << error;
+  s.condition = WeatherCondition::rain(-1.0);
+  EXPECT_FALSE(simulate(s, &r, &error));
+  EXPECT_NE(error.find("rate"), std::string::npos) << error;
+  s.condition = WeatherCondition::clear();
+  s.input_path = dir.file("missing.pcap");
+  EXPECT_FALSE(simulate(s, &r, &error));
+  EXPECT_NE(error.find("missing.pcap"), std::string::npos) << error;
+  SimulationSpec scene;
+  scene.scene = "moon_base";
+  scene.frames = 2;
+  scene.output_path = out;
+  EXPECT_FALSE(simulate(scene, &r, &error));
+  EXPECT_NE(error.find("moon_base"), std::string::npos) << error;
+  s = recording_spec(dir.file("no_such_dir/out.pcap"), WeatherCondition::clear());
+  EXPECT_FALSE(simulate(s, &r, &error));
+  EXPECT_NE(error.find("no_such_dir"), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out + ".partial"));
+  EXPECT_FALSE(fs::exists(labels_path(out)));
+}
+
+TEST(PacketWriter, SingleModesPickTheStrongestByPowerOrTheFarthest) {
+  for (const auto mode : {vlp16::ReturnMode::strongest, vlp16::ReturnMode::last}) {
+    std::vector<std::array<std::uint8_t, vlp16::kDataPacketSize>> packets;
+    PacketWriter w(mode, 0x22, [&packets](const std::uint8_t* p, std::size_t n, double) {
+      std::array<std::uint8_t, vlp16::kDataPacketSize> a{};
+      std::copy(p, p + n, a.begin());
+      packets.push_back(a);
+      return true;
+    });
+    FiringGroup g;
+    // A dim echo at 2 m has more power than a bright one at 20 m: 5/4 > 100/400.
+    g.firings[0].add({2.0, 5.0, EchoSource::fog, false});
+    g.firings[0].add({20.0, 100.0, EchoSource::target, false});
+    for (std::uint16_t i = 0; i < 12; ++i) {
+      g.azimuth_cdeg = static_cast<std::uint16_t>(100 + 40 * i);
+      ASSERT_TRUE(w.add(g));
+    }
+    ASSERT_EQ(packets.size(), 1U);
+    const std::uint16_t d = vlp16::read_u16(vlp16::record_at(packets[0].data(), 0, 0));
+    EXPECT_EQ(d, mode == vlp16::ReturnMode::strongest ? 1000 : 10000);
+    EXPECT_EQ(packets[0][vlp16::kReturnModeOffset], static_cast<std::uint8_t>(mode));
+  }
+}
+
+TEST(PacketWriter, DualPacketsHoldSixGroupsAndAPartialTailIsDropped) {
+  std::size_t emitted = 0;
+  PacketWriter w(vlp16::ReturnMode::dual, 0x22, [&emitted](const std::uint8_t*, std::size_t, double) {
+    ++emitted;
+    return true;
+  });
+  FiringGroup g;
+  for (int i = 0; i < 14; ++i) ASSERT_TRUE(w.add(g));
+  EXPECT_EQ(emitted, 2U);
+  EXPECT_EQ(w.finish(), 2U);
+}
+
+TEST(PcapWriter, WritesAFileLibpcapReadsBack) {
+  TempDir dir;
+  PcapWriter pcap;
+  std::string error;
+  ASSERT_TRUE(pcap.open(dir.file("x.pcap"), &error)) << error;
+  std::array<std::uint8_t, vlp16::kDataPacketSize> payload{};
+  payload[0] = 0xAB;
+  ASSERT_TRUE(pcap.write(payload.data(), payload.size(), 1700000000.25));
+  ASSERT_TRUE(pcap.commit(&error)) << error;
+  std::vector<host::RecordedDatagram> got;
+  ASSERT_TRUE(host::read_recording(dir.file("x.pcap"), host::CaptureOptions{}, &got, &error)) << error;
+  ASSERT_EQ(got.size(), 1U);
+  EXPECT_EQ(got[0].bytes.size(), payload.size());
+  EXPECT_EQ(got[0].bytes[0], 0xAB);
+  EXPECT_EQ(got[0].host_time_us, 1700000000250000LL);
+  EXPECT_EQ(got[0].dst_port, 2368);
+}
+
+TEST(PcapWriter, AnAbandonedWriterLeavesNoFile) {
+  TempDir dir;
+  {
+    PcapWriter pcap;
+    std::string error;
+    ASSERT_TRUE(pcap.open(dir.file("y.pcap"), &error));
+  }
+  EXPECT_FALSE(fs::exists(dir.file("y.pcap")));
+  EXPECT_FALSE(fs::exists(dir.file("y.pcap.partial")));
+}
+
+}  // namespace
+}  // namespace lidarwx::sim
+
+namespace lidarwx::sim {
+namespace {
+
+TEST(Dataset, TheSpecRebuildsTheSameBytesAndSplitsBySource) {
+  TempDir dir;
+  DatasetSpec spec;
+  std::string error;
+  ASSERT_TRUE(load_dataset_spec(test::test_data_path("dataset_small.toml"), &spec, &error)) << error;
+  EXPECT_EQ(spec.conditions.size(), 3U);
+  EXPECT_EQ(spec.modes.size(), 2U);
+  ASSERT_TRUE(build_dataset(spec, dir.file("a"), &error)) << error;
+  ASSERT_TRUE(build_dataset(spec, dir.file("b"), &error)) << error;
+  std::size_t files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dir.file("a"))) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path rel = fs::relative(entry.path(), dir.file("a"));
+    EXPECT_EQ(slurp(entry.path().string()), slurp((fs::path(dir.file("b")) / rel).string()))
+        << rel;
+    ++files;
+  }
+  EXPECT_EQ(files, 2U * (1U + 2U * 3U * 2U));  // frames.csv + (pcap + labels) per run, per mode
+  // Every frame row names its source's split: a source is never in both.
+  std::istringstream table(slurp(dir.file("a") + "/dual/frames.csv"));
+  std::string line;
+  std::getline(table, line);
+  std::size_t rows = 0;
+  while (std::getline(table, line)) {
+    ++rows;
+    const bool train = line.rfind("rustlidar,train,", 0) == 0;
+    const bool test = line.rfind("road,test,", 0) == 0;
+    EXPECT_TRUE(train || test) << line;
+  }
+  EXPECT_GT(rows, 6U);
+}
+
+TEST(Dataset, BadSpecsNameTheKey) {
+  TempDir dir;
+  const std::string path = dir.file("bad.toml");
+  std::ofstream(path) << "name = \"x\"\nseed = 1\nreturn_modes = [\"dual\"]\n[conditions]\n"
+                         "fog_mor_m = [0]\n";
+  DatasetSpec spec;
+  std::string error;
+  EXPECT_FALSE(load_dataset_spec(path, &spec, &error));
+  EXPECT_NE(error.find("fog_mor_m"), std::string::npos) << error;
+  std::ofstream(path) << "name = \"x\"\nseed = 1\nreturn_modes = [\"dual\"]\n[conditions]\n"
+                         "clear = true\n[[sources]]\nname = \"a\"\nsplit = \"both\"\nscene = \"empty_road\"\nframes = 1\n";
+  EXPECT_FALSE(load_dataset_spec(path, &spec, &error));
+  EXPECT_NE(error.find("split"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace lidarwx::sim

@@ -1,0 +1,47 @@
+// A labelled dataset from one spec file (TOML): sources (recordings and generated scenes),
+// each assigned to the train or test split as a whole (never by frame, as the paper split
+// by setup), times a grid of conditions, in one or more return modes.
+//
+// Output DIR/<mode>/<source>/<condition>.pcap with its .labels.csv, and DIR/<mode>/frames.csv
+// with one row per frame: source, split, condition, MOR, rain rate, frame bookkeeping and
+// the 16 features. Same spec, same bytes.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "lidarwx/sim/weather.hpp"
+#include "lidarwx/vlp16_packet.hpp"
+
+namespace lidarwx::sim {
+
+struct DatasetSource {
+  std::string name;
+  std::string recording;  ///< absolute path, or empty for a scene
+  std::string scene;
+  std::uint32_t frames = 0;
+  std::string split;      ///< "train" or "test"
+};
+
+struct DatasetSpec {
+  std::string name;
+  std::uint64_t seed = 0;
+  std::vector<vlp16::ReturnMode> modes;
+  std::vector<WeatherCondition> conditions;
+  std::vector<DatasetSource> sources;
+};
+
+/// Parses a spec; relative recording paths are resolved against the spec's folder.
+/// False with a one-line *error naming the file and the key.
+bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* error);
+
+/// "clear", "fog_mor30", "rain_15mmh": the file-name form of a condition.
+std::string condition_tag(const WeatherCondition& c);
+
+/// Builds everything under out_dir. progress(done, total) after each simulation.
+bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::string* error,
+                   const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+}  // namespace lidarwx::sim

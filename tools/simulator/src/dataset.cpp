@@ -1,0 +1,199 @@
+#include "lidarwx/sim/dataset.hpp"
+
+#include <toml++/toml.h>
+
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "lidarwx/sim/simulation.hpp"
+
+namespace lidarwx::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+// FNV-1a: a stable hash for deriving per-run seeds from names.
+std::uint64_t fnv1a(const std::string& text) {
+  std::uint64_t h = 0xCBF29CE484222325ULL;
+  for (const char c : text) {
+    h = (h ^ static_cast<unsigned char>(c)) * 0x100000001B3ULL;
+  }
+  return h;
+}
+
+const char* mode_name(vlp16::ReturnMode m) {
+  return m == vlp16::ReturnMode::dual ? "dual" : m == vlp16::ReturnMode::last ? "last" : "strongest";
+}
+
+std::string number_tag(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::string condition_tag(const WeatherCondition& c) {
+  switch (c.kind) {
+    case WeatherCondition::Kind::clear: return "clear";
+    case WeatherCondition::Kind::fog: return "fog_mor" + number_tag(c.mor_m);
+    case WeatherCondition::Kind::rain: return "rain_" + number_tag(c.rain_mm_h) + "mmh";
+  }
+  return "clear";
+}
+
+bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* error) {
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    *error = path + ": " + std::string(e.description());
+    return false;
+  }
+  auto fail = [&](const std::string& key, const std::string& why) {
+    *error = path + ": " + key + ": " + why;
+    return false;
+  };
+  DatasetSpec s;
+  s.name = t["name"].value_or(std::string{});
+  if (s.name.empty()) return fail("name", "missing");
+  const auto seed = t["seed"].value<std::int64_t>();
+  if (!seed || *seed < 0) return fail("seed", "missing or negative");
+  s.seed = static_cast<std::uint64_t>(*seed);
+  const toml::array* modes = t["return_modes"].as_array();
+  if (modes == nullptr || modes->empty()) return fail("return_modes", "missing");
+  for (const auto& m : *modes) {
+    const std::string v = m.value_or(std::string{});
+    if (v == "dual") s.modes.push_back(vlp16::ReturnMode::dual);
+    else if (v == "strongest") s.modes.push_back(vlp16::ReturnMode::strongest);
+    else if (v == "last") s.modes.push_back(vlp16::ReturnMode::last);
+    else return fail("return_modes", "unknown mode '" + v + "'");
+  }
+  const toml::table* conditions = t["conditions"].as_table();
+  if (conditions == nullptr) return fail("conditions", "missing");
+  if ((*conditions)["clear"].value_or(false)) s.conditions.push_back(WeatherCondition::clear());
+  if (const toml::array* fog = (*conditions)["fog_mor_m"].as_array()) {
+    for (const auto& v : *fog) {
+      const double mor = v.value_or(-1.0);
+      if (!(mor > 0.0)) return fail("conditions.fog_mor_m", "every MOR must be > 0");
+      s.conditions.push_back(WeatherCondition::fog(mor));
+    }
+  }
+  if (const toml::array* rain = (*conditions)["rain_mm_h"].as_array()) {
+    for (const auto& v : *rain) {
+      const double rate = v.value_or(-1.0);
+      if (!(rate >= 0.0)) return fail("conditions.rain_mm_h", "every rate must be >= 0");
+      s.conditions.push_back(WeatherCondition::rain(rate));
+    }
+  }
+  if (s.conditions.empty()) return fail("conditions", "no condition");
+  const toml::array* sources = t["sources"].as_array();
+  if (sources == nullptr || sources->empty()) return fail("sources", "missing");
+  const fs::path base = fs::path(path).parent_path();
+  for (std::size_t i = 0; i < sources->size(); ++i) {
+    const toml::table* src = (*sources)[i].as_table();
+    const std::string key = "sources[" + std::to_string(i) + "]";
+    if (src == nullptr) return fail(key, "not a table");
+    DatasetSource d;
+    d.name = (*src)["name"].value_or(std::string{});
+    d.split = (*src)["split"].value_or(std::string{});
+    d.recording = (*src)["recording"].value_or(std::string{});
+    d.scene = (*src)["scene"].value_or(std::string{});
+    d.frames = static_cast<std::uint32_t>((*src)["frames"].value_or(std::int64_t{0}));
+    if (d.name.empty()) return fail(key + ".name", "missing");
+    if (d.split != "train" && d.split != "test") return fail(key + ".split", "must be train or test");
+    if (d.recording.empty() == d.scene.empty()) {
+      return fail(key, "needs exactly one of recording or scene");
+    }
+    if (!d.recording.empty() && fs::path(d.recording).is_relative()) {
+      d.recording = (base / d.recording).lexically_normal().string();
+    }
+    if (!d.scene.empty() && d.frames == 0) return fail(key + ".frames", "must be >= 1");
+    for (const DatasetSource& other : s.sources) {
+      if (other.name == d.name) return fail(key + ".name", "duplicate '" + d.name + "'");
+    }
+    s.sources.push_back(d);
+  }
+  *spec = s;
+  return true;
+}
+
+bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::string* error,
+                   const std::function<void(std::size_t, std::size_t)>& progress) {
+  const std::size_t total = spec.modes.size() * spec.sources.size() * spec.conditions.size();
+  std::size_t done = 0;
+  for (const vlp16::ReturnMode mode : spec.modes) {
+    const fs::path mode_dir = fs::path(out_dir) / mode_name(mode);
+    std::error_code ec;
+    fs::create_directories(mode_dir, ec);
+    if (ec) {
+      *error = mode_dir.string() + ": " + ec.message();
+      return false;
+    }
+    const std::string table = (mode_dir / "frames.csv").string();
+    std::ofstream csv(table + ".partial");
+    if (!csv) {
+      *error = table + ": cannot write";
+      return false;
+    }
+    csv << "source,split,condition,mor_m,rain_mm_h,frame,complete,start_time";
+    for (std::size_t f = 0; f < kFeatureCount; ++f) {
+      csv << ',' << feature_name(static_cast<Feature>(f));
+    }
+    csv << ",valid_mask\n";
+    for (const DatasetSource& source : spec.sources) {
+      fs::create_directories(mode_dir / source.name, ec);
+      for (const WeatherCondition& condition : spec.conditions) {
+        SimulationSpec run;
+        run.input_path = source.recording;
+        run.scene = source.scene;
+        run.frames = source.frames;
+        run.condition = condition;
+        run.output_mode = mode;
+        // Independent of the mode, so both modes see the same weather.
+        run.seed = spec.seed ^ fnv1a(source.name + "/" + condition_tag(condition));
+        // One scene per source, whatever the weather: conditions differ only in weather.
+        run.scene_seed = spec.seed ^ fnv1a(source.name);
+        run.output_path = (mode_dir / source.name / (condition_tag(condition) + ".pcap")).string();
+        SimulationResult result;
+        if (!simulate(run, &result, error)) {
+          return false;
+        }
+        for (const FrameResult& fr : result.frame_results) {
+          char head[256];
+          std::snprintf(head, sizeof head, "%s,%s,%s,%g,%g,%u,%d,%.6f", source.name.c_str(),
+                        source.split.c_str(), to_string(condition.kind),
+                        condition.kind == WeatherCondition::Kind::fog ? condition.mor_m : 0.0,
+                        condition.kind == WeatherCondition::Kind::rain ? condition.rain_mm_h : 0.0,
+                        fr.info.index, fr.info.complete ? 1 : 0,
+                        static_cast<double>(fr.info.start_time_us) * 1e-6);
+          csv << head;
+          for (std::size_t f = 0; f < kFeatureCount; ++f) {
+            char v[40];
+            std::snprintf(v, sizeof v, ",%.17g", fr.features.value[f]);
+            csv << v;
+          }
+          csv << ',' << fr.features.valid_mask << '\n';
+        }
+        ++done;
+        if (progress) progress(done, total);
+      }
+    }
+    csv.close();
+    if (!csv) {
+      *error = table + ": write failed";
+      return false;
+    }
+    fs::rename(table + ".partial", table, ec);
+    if (ec) {
+      *error = table + ": " + ec.message();
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace lidarwx::sim

@@ -1,0 +1,184 @@
+#include "lidarwx/sim/simulation.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "lidarwx/sensor_pipeline.hpp"
+#include "lidarwx/sim/packet_writer.hpp"
+#include "lidarwx/sim/pcap_writer.hpp"
+#include "lidarwx/sim/recording_source.hpp"
+#include "lidarwx/sim/scene_source.hpp"
+
+namespace lidarwx::sim {
+namespace {
+
+const char* mode_name(vlp16::ReturnMode m) {
+  switch (m) {
+    case vlp16::ReturnMode::strongest: return "strongest";
+    case vlp16::ReturnMode::last: return "last";
+    case vlp16::ReturnMode::dual: return "dual";
+  }
+  return "dual";
+}
+
+// Reads the written pcap back through the library, as a user of the file would, and
+// writes one label row per frame the library cuts from it.
+bool write_labels(const SimulationSpec& spec, SimulationResult* result, std::string* error) {
+  std::vector<host::RecordedDatagram> datagrams;
+  if (!host::read_recording(spec.output_path, host::CaptureOptions{}, &datagrams, error)) {
+    return false;
+  }
+  static SensorPipeline pipeline;
+  PipelineConfig config;
+  config.sensor = SensorModel::vlp16;
+  if (pipeline.configure(config) != Status::ok) {
+    *error = "internal: pipeline configuration";
+    return false;
+  }
+  const std::string path = labels_path(spec.output_path);
+  const std::string partial = path + ".partial";
+  std::ofstream out(partial);
+  if (!out) {
+    *error = path + ": cannot write";
+    return false;
+  }
+  const bool fog = spec.condition.kind == WeatherCondition::Kind::fog;
+  const bool rain = spec.condition.kind == WeatherCondition::Kind::rain;
+  const std::string source = spec.input_path.empty() ? "scene" : spec.input_path;
+  const std::string scene = spec.input_path.empty() ? spec.scene : "recording";
+  out << "frame,start_time,complete,condition,mor_m,rain_mm_h,seed,source,scene,return_mode\n";
+  auto row = [&](const FrameResult& f) {
+    char line[512];
+    std::snprintf(line, sizeof line, "%u,%.6f,%d,%s,%g,%g,%llu,%s,%s,%s\n", f.info.index,
+                  static_cast<double>(f.info.start_time_us) * 1e-6, f.info.complete ? 1 : 0,
+                  to_string(spec.condition.kind), fog ? spec.condition.mor_m : 0.0,
+                  rain ? spec.condition.rain_mm_h : 0.0,
+                  static_cast<unsigned long long>(spec.seed), source.c_str(), scene.c_str(),
+                  mode_name(spec.output_mode));
+    out << line;
+    ++result->frames;
+    result->complete_frames += f.info.complete ? 1U : 0U;
+    result->frame_results.push_back(f);
+  };
+  for (const auto& d : datagrams) {
+    const DatagramOutcome o = pipeline.process_datagram(d.bytes.data(), d.bytes.size(), d.host_time_us);
+    for (std::uint8_t i = 0; i < o.frames_completed; ++i) row(pipeline.completed_frame(i));
+  }
+  if (pipeline.flush() == 1) row(pipeline.completed_frame(0));
+  out.close();
+  if (!out || std::rename(partial.c_str(), path.c_str()) != 0) {
+    std::remove(partial.c_str());
+    *error = path + ": cannot write";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string labels_path(const std::string& output_path) { return output_path + ".labels.csv"; }
+
+bool validate(const SimulationSpec& spec, std::string* error) {
+  if (spec.output_path.empty()) {
+    *error = "--out: an output file is required";
+    return false;
+  }
+  if (spec.input_path.empty()) {
+    if (!is_scenario(spec.scene)) {
+      *error = "--scene: unknown scene '" + spec.scene + "' (known: " + scenario_names() + ")";
+      return false;
+    }
+    if (spec.frames == 0) {
+      *error = "--frames: must be at least 1";
+      return false;
+    }
+  }
+  if (spec.condition.kind == WeatherCondition::Kind::fog &&
+      !(spec.condition.mor_m > 0.0 && std::isfinite(spec.condition.mor_m))) {
+    *error = "--fog: the MOR must be a positive number of metres";
+    return false;
+  }
+  if (spec.condition.kind == WeatherCondition::Kind::rain &&
+      !(spec.condition.rain_mm_h >= 0.0 && std::isfinite(spec.condition.rain_mm_h))) {
+    *error = "--rain: the rate must be a non-negative number of mm/h";
+    return false;
+  }
+  return true;
+}
+
+bool simulate(const SimulationSpec& spec, SimulationResult* result, std::string* error,
+              const std::function<void(double)>& progress) {
+  if (!validate(spec, error)) {
+    return false;
+  }
+  *result = SimulationResult{};
+  RecordingSource recording;
+  std::unique_ptr<SceneSource> scene;
+  std::uint8_t product = static_cast<std::uint8_t>(vlp16::ProductId::vlp16);
+  if (!spec.input_path.empty()) {
+    if (!recording.open(spec.input_path, spec.capture, SensorModel::unknown, error)) {
+      return false;
+    }
+    product = recording.product();
+  } else {
+    scene = make_scene_source(spec.scene, spec.frames,
+                              spec.scene_seed != 0 ? spec.scene_seed : spec.seed);
+  }
+  PcapWriter pcap;
+  if (!pcap.open(spec.output_path, error)) {
+    return false;
+  }
+  PacketWriter writer(spec.output_mode, product,
+                      [&pcap](const std::uint8_t* p, std::size_t n, double t) {
+                        return pcap.write(p, n, t);
+                      });
+  const WeatherModel weather(spec.condition);
+  FiringGroup group;
+  double first_time = 0.0;
+  double last_time = 0.0;
+  const double expected_groups = scene ? static_cast<double>(scene->total_groups()) : 0.0;
+  for (;;) {
+    const bool more = scene ? scene->next(group) : recording.next(group);
+    if (!more) {
+      break;
+    }
+    if (spec.condition.kind != WeatherCondition::Kind::clear) {  // clear changes nothing
+      for (std::size_t k = 0; k < group.firings.size(); ++k) {
+        Rng rng(spec.seed, result->groups * group.firings.size() + k);
+        weather.apply(group.firings[k], rng);
+      }
+    }
+    if (!writer.add(group)) {
+      *error = spec.output_path + ": write failed";
+      return false;
+    }
+    if (result->groups == 0) {
+      first_time = group.time_s;
+    }
+    last_time = group.time_s;
+    ++result->groups;
+    if (progress && (result->groups & 1023U) == 0U && expected_groups > 0.0) {
+      progress(std::min(1.0, static_cast<double>(result->groups) / expected_groups));
+    }
+  }
+  writer.finish();
+  result->packets = writer.packets();
+  result->simulated_seconds = last_time - first_time;
+  if (result->packets == 0) {
+    *error = spec.output_path + ": the input gave no complete packet";
+    return false;
+  }
+  if (!pcap.commit(error)) {
+    return false;
+  }
+  if (!write_labels(spec, result, error)) {
+    std::remove(spec.output_path.c_str());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace lidarwx::sim
