@@ -34,3 +34,9 @@ lidarwx_host_flags(lidarwx_bench_pipeline)
 add_executable(lidarwx_callgrind_packets callgrind_packets.cpp)
 target_link_libraries(lidarwx_callgrind_packets PRIVATE lidarwx_bench_cases)
 lidarwx_host_flags(lidarwx_callgrind_packets)
+
+# Simulation speed in multiples of real time (docs/simulation.md, "Cost").
+add_executable(lidarwx_bench_simulation bench_simulation.cpp)
+target_link_libraries(lidarwx_bench_simulation PRIVATE lidarwx_sim)
+target_compile_definitions(lidarwx_bench_simulation PRIVATE LIDARWX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+lidarwx_host_flags(lidarwx_bench_simulation)
