@@ -28,3 +28,7 @@ echo "== instructions per packet (callgrind) =="
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc)" >/dev/null
 tools/callgrind-per-packet.sh build/release
+
+echo
+echo "== simulation speed (multiples of real time, one core) =="
+build/release/bench/lidarwx_bench_simulation

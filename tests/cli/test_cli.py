@@ -114,6 +114,51 @@ check("wrong port: the error names the port that carries lidar data", ok, detail
 bad = run("features")
 check("a usage error exits 2", bad.returncode == 2, bad.returncode)
 
+# simulate: dual output from a single-return recording, then weather on a dual input
+with tempfile.TemporaryDirectory() as tmp:
+    clear = os.path.join(tmp, "clear.pcap")
+    sim = run("simulate", "--in", veloview, "--clear", "--out", clear)
+    check("simulate --clear exits 0", sim.returncode == 0 and os.path.exists(clear), sim.stderr)
+    check("simulate writes labels beside the pcap", os.path.exists(clear + ".labels.csv"))
+    fog = os.path.join(tmp, "fog.pcap")
+    sim = run("simulate", "--in", clear, "--fog", "25", "--seed", "3", "--out", fog)
+    check("simulate --fog on a dual-return input exits 0", sim.returncode == 0, sim.stderr)
+    base = list(csv.DictReader(io.StringIO(run("features", clear, "--format", "csv",
+                                                "--complete-only").stdout)))
+    foggy = list(csv.DictReader(io.StringIO(run("features", fog, "--format", "csv",
+                                                 "--complete-only").stdout)))
+    mean = lambda rows, k: sum(float(r[k] or 0) for r in rows) / max(1, len(rows))
+    check("fog raises N1 and lowers mean r of echo 1 on a real recording",
+          foggy and mean(foggy, "n_echo1") > mean(base, "n_echo1") and
+          mean(foggy, "mean_r_echo1") < mean(base, "mean_r_echo1"),
+          (mean(base, "n_echo1"), mean(foggy, "n_echo1")))
+    again = os.path.join(tmp, "fog2.pcap")
+    run("simulate", "--in", clear, "--fog", "25", "--seed", "3", "--out", again)
+    check("same input and seed: byte-identical pcap",
+          open(fog, "rb").read() == open(again, "rb").read())
+    scene = os.path.join(tmp, "scene.pcap")
+    sim = run("simulate", "--scene", "crossing_pedestrian", "--frames", "2", "--rain", "20",
+              "--return-mode", "strongest", "--out", scene)
+    check("simulate --scene exits 0", sim.returncode == 0, sim.stderr)
+    for args, word in [(["--scene", "moon", "--frames", "2", "--clear"], "moon"),
+                       (["--in", veloview, "--fog", "0"], "MOR"),
+                       (["--in", veloview, "--rain", "-3"], "rate"),
+                       (["--in", os.path.join(tmp, "none.pcap"), "--clear"], "none.pcap")]:
+        bad_out = os.path.join(tmp, "bad.pcap")
+        ok, detail = one_line_error(run("simulate", *args, "--out", bad_out), word)
+        check("simulate error names '%s' and leaves no file" % word,
+              ok and not os.path.exists(bad_out) and not os.path.exists(bad_out + ".labels.csv"),
+              detail)
+    ok, detail = one_line_error(run("simulate", "--in", veloview, "--clear", "--out",
+                                    os.path.join(tmp, "no", "dir.pcap")), "dir.pcap")
+    check("simulate into a missing folder is a one-line error", ok, detail)
+    spec = os.path.join(tmp, "bad.toml")
+    with open(spec, "w") as f:
+        f.write('name = "x"\nseed = 1\nreturn_modes = ["dual"]\n')
+    ok, detail = one_line_error(run("dataset", "build", spec, "--out", os.path.join(tmp, "ds")),
+                                "conditions")
+    check("dataset build with a bad spec names the key", ok, detail)
+
 passed = sum(results)
 failed = len(results) - passed
 print(f"{passed} passed, {failed} failed")
