@@ -40,3 +40,8 @@ add_executable(lidarwx_bench_simulation bench_simulation.cpp)
 target_link_libraries(lidarwx_bench_simulation PRIVATE lidarwx_sim)
 target_compile_definitions(lidarwx_bench_simulation PRIVATE LIDARWX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 lidarwx_host_flags(lidarwx_bench_simulation)
+
+# Per-firing cost of the weather model.
+add_executable(lidarwx_bench_weather bench_weather.cpp)
+target_link_libraries(lidarwx_bench_weather PRIVATE lidarwx_sim)
+lidarwx_host_flags(lidarwx_bench_weather)

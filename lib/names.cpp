@@ -51,6 +51,15 @@ const char* feature_name(Feature feature) {
 
 namespace vlp16 {
 
+const char* to_string(ReturnMode mode) {
+  switch (mode) {
+    case ReturnMode::strongest: return "strongest";
+    case ReturnMode::last: return "last";
+    case ReturnMode::dual: return "dual";
+  }
+  return "unknown";
+}
+
 const char* to_string(PacketCheck check) {
   switch (check) {
     case PacketCheck::ok: return "ok";

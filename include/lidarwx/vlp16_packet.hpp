@@ -42,6 +42,9 @@ enum class ProductId : std::uint8_t {
   vlp32c = 0x28,
 };
 
+/// "strongest", "last" or "dual". Never null.
+const char* to_string(ReturnMode mode);
+
 constexpr bool is_known_return_mode(std::uint8_t byte) {
   return byte == static_cast<std::uint8_t>(ReturnMode::strongest) ||
          byte == static_cast<std::uint8_t>(ReturnMode::last) ||

@@ -3,7 +3,7 @@ find_package(PkgConfig QUIET)
 find_path(PCAP_INCLUDE_DIR pcap/pcap.h REQUIRED)
 find_library(PCAP_LIBRARY pcap REQUIRED)
 
-add_library(lidarwx_linux STATIC src/capture_reader.cpp)
+add_library(lidarwx_linux STATIC src/capture_reader.cpp src/sensor_probe.cpp)
 add_library(lidarwx::linux ALIAS lidarwx_linux)
 target_include_directories(lidarwx_linux PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

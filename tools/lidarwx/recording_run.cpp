@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "lidarwx/linux/sensor_probe.hpp"
+
 namespace lidarwx::cli {
 namespace {
 
@@ -13,31 +15,6 @@ std::uint32_t malformed(const DecodeCounters& c) {
 
 }  // namespace
 
-// The device detects the model from the live stream and skips the packets it needs to
-// decide. A host with the whole file can look ahead instead, so no packet is lost.
-SensorModel detect_ahead(const std::string& path, const host::CaptureOptions& capture,
-                         vlp16::ReturnModeSetting mode, std::uint16_t max_step) {
-  std::string ignored;
-  auto reader = host::CaptureReader::open(path, capture, &ignored);
-  if (!reader) {
-    return SensorModel::unknown;
-  }
-  SensorDetector detector;
-  host::Datagram d;
-  for (int seen = 0; seen < 200 && reader->next(&d); ++seen) {
-    vlp16::PacketLayout layout{};
-    if (vlp16::check_data_packet(d.data, d.size, mode, max_step, &layout) != vlp16::PacketCheck::ok) {
-      continue;
-    }
-    const SensorModel m =
-        detector.observe(d.data[vlp16::kProductOffset], layout.timestamp_us, layout.groups);
-    if (m != SensorModel::unknown) {
-      return m;
-    }
-  }
-  return SensorModel::unknown;
-}
-
 bool run_recording(const std::string& path, const host::CaptureOptions& capture,
                    const PipelineConfig& requested, const RunCallbacks& callbacks,
                    RunSummary* summary, std::string* error) {
@@ -47,8 +24,9 @@ bool run_recording(const std::string& path, const host::CaptureOptions& capture,
   }
   PipelineConfig config = requested;
   if (config.sensor == SensorModel::unknown) {
-    const SensorModel ahead =
-        detect_ahead(path, capture, config.return_mode, config.max_step_cdeg);
+    // The device detects the model from the live stream and skips the packets it needs to
+    // decide; a host with the whole file looks ahead instead, so no packet is lost.
+    const SensorModel ahead = host::detect_sensor_model(path, capture);
     if (laser_geometry(ahead) != nullptr) {
       config.sensor = ahead;
     }

@@ -24,10 +24,6 @@ std::uint64_t fnv1a(const std::string& text) {
   return h;
 }
 
-const char* mode_name(vlp16::ReturnMode m) {
-  return m == vlp16::ReturnMode::dual ? "dual" : m == vlp16::ReturnMode::last ? "last" : "strongest";
-}
-
 std::string number_tag(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
@@ -126,7 +122,7 @@ bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::str
   const std::size_t total = spec.modes.size() * spec.sources.size() * spec.conditions.size();
   std::size_t done = 0;
   for (const vlp16::ReturnMode mode : spec.modes) {
-    const fs::path mode_dir = fs::path(out_dir) / mode_name(mode);
+    const fs::path mode_dir = fs::path(out_dir) / vlp16::to_string(mode);
     std::error_code ec;
     fs::create_directories(mode_dir, ec);
     if (ec) {

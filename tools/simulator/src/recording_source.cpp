@@ -1,38 +1,15 @@
 #include "lidarwx/sim/recording_source.hpp"
 
-#include "lidarwx/sensor_detector.hpp"
+#include "lidarwx/linux/sensor_probe.hpp"
 #include "lidarwx/time_resolution.hpp"
 
 namespace lidarwx::sim {
-
-SensorModel detect_recording_sensor(const std::string& path, const host::CaptureOptions& capture) {
-  std::string ignored;
-  auto reader = host::CaptureReader::open(path, capture, &ignored);
-  if (!reader) {
-    return SensorModel::unknown;
-  }
-  SensorDetector detector;
-  host::Datagram d;
-  for (int seen = 0; seen < 200 && reader->next(&d); ++seen) {
-    vlp16::PacketLayout layout{};
-    if (vlp16::check_data_packet(d.data, d.size, vlp16::ReturnModeSetting::from_packet, 300,
-                                 &layout) != vlp16::PacketCheck::ok) {
-      continue;
-    }
-    const SensorModel m =
-        detector.observe(d.data[vlp16::kProductOffset], layout.timestamp_us, layout.groups);
-    if (m != SensorModel::unknown) {
-      return m;
-    }
-  }
-  return SensorModel::unknown;
-}
 
 bool RecordingSource::open(const std::string& path, const host::CaptureOptions& capture,
                            SensorModel sensor, std::string* error) {
   capture_ = capture;
   if (sensor == SensorModel::unknown) {
-    sensor = detect_recording_sensor(path, capture);
+    sensor = host::detect_sensor_model(path, capture);
   }
   reader_ = host::CaptureReader::open(path, capture, error);
   if (!reader_) {

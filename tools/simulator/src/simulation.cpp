@@ -15,15 +15,6 @@
 namespace lidarwx::sim {
 namespace {
 
-const char* mode_name(vlp16::ReturnMode m) {
-  switch (m) {
-    case vlp16::ReturnMode::strongest: return "strongest";
-    case vlp16::ReturnMode::last: return "last";
-    case vlp16::ReturnMode::dual: return "dual";
-  }
-  return "dual";
-}
-
 // Reads the written pcap back through the library, as a user of the file would, and
 // writes one label row per frame the library cuts from it.
 bool write_labels(const SimulationSpec& spec, SimulationResult* result, std::string* error) {
@@ -57,7 +48,7 @@ bool write_labels(const SimulationSpec& spec, SimulationResult* result, std::str
                   to_string(spec.condition.kind), fog ? spec.condition.mor_m : 0.0,
                   rain ? spec.condition.rain_mm_h : 0.0,
                   static_cast<unsigned long long>(spec.seed), source.c_str(), scene.c_str(),
-                  mode_name(spec.output_mode));
+                  vlp16::to_string(spec.output_mode));
     out << line;
     ++result->frames;
     result->complete_frames += f.info.complete ? 1U : 0U;

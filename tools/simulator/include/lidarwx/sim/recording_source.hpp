@@ -45,7 +45,5 @@ class RecordingSource {
   std::uint64_t packets_skipped_ = 0;
 };
 
-/// The model of a recording, looking at its first data packets (as `lidarwx features` does).
-SensorModel detect_recording_sensor(const std::string& path, const host::CaptureOptions& capture);
 
 }  // namespace lidarwx::sim
