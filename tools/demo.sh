@@ -39,7 +39,7 @@ echo
 show "$foggy"
 echo
 echo "In fog: more near returns (N1, N2: fog backscatter in front of the near structure),"
-echo "and lower mean intensity and intensity variance, as the paper observed in its fog chamber."
+echo "a lower mean intensity, and a lower intensity variance, as the paper saw in its fog chamber."
 rm -rf "$(dirname "$foggy")"
 echo
 echo "Full table with all 16 features: build/release/tools/lidarwx features $recording --format csv"
