@@ -80,17 +80,18 @@ add_library(lidarwx_header_check OBJECT ${header_sources})
 target_link_libraries(lidarwx_header_check PRIVATE lidarwx_device)
 lidarwx_device_flags(lidarwx_header_check)
 
-# The device-code checker must reject what it is meant to reject.
+# The device-code checker must reject what it is meant to reject. A plain interpreter path,
+# not the imported target: ctest would run a target through the cross emulator.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME device_code_check_rejects_heap_and_exceptions
-  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
           ${CMAKE_CURRENT_SOURCE_DIR}/checker_fixtures bad)
 set_tests_properties(device_code_check_rejects_heap_and_exceptions PROPERTIES WILL_FAIL TRUE)
 add_test(NAME device_code_check_accepts_clean_code
-  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
           ${CMAKE_CURRENT_SOURCE_DIR}/checker_fixtures good)
 add_test(NAME device_code_check_on_the_real_tree
-  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
           ${PROJECT_SOURCE_DIR})
 
 if(NOT CMAKE_CROSSCOMPILING)
@@ -102,6 +103,6 @@ if(NOT CMAKE_CROSSCOMPILING)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.cmake)
   # The command-line tool: output shape, determinism and error messages.
   add_test(NAME cli_tests
-    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
             $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR})
 endif()
