@@ -86,7 +86,10 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME device_code_check_rejects_heap_and_exceptions
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
           ${CMAKE_CURRENT_SOURCE_DIR}/checker_fixtures bad)
-set_tests_properties(device_code_check_rejects_heap_and_exceptions PROPERTIES WILL_FAIL TRUE)
+# The fixture holds five violations; matching the count (not just a failure) makes sure the
+# checker failed for the right reason.
+set_tests_properties(device_code_check_rejects_heap_and_exceptions PROPERTIES
+  PASS_REGULAR_EXPRESSION "device code check: 5 violation")
 add_test(NAME device_code_check_accepts_clean_code
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
           ${CMAKE_CURRENT_SOURCE_DIR}/checker_fixtures good)
