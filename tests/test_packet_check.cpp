@@ -14,6 +14,7 @@
 #include "lidarwx/vlp16_decoder.hpp"
 #include "lidarwx/vlp16_encoder.hpp"
 #include "support/packet_builder.hpp"
+#include "support/pipeline_runner.hpp"
 
 namespace lidarwx {
 namespace {
@@ -358,23 +359,6 @@ std::uint32_t total_rejections(const DecodeCounters& c) {
   return sum;
 }
 
-void expect_same_moments(const RoiMoments& a, const RoiMoments& b) {
-  EXPECT_EQ(a.count, b.count);
-  EXPECT_EQ(a.sum_range_mm, b.sum_range_mm);
-  EXPECT_EQ(a.sum_phi_cdeg, b.sum_phi_cdeg);
-  EXPECT_EQ(a.sum_theta_cdeg, b.sum_theta_cdeg);
-  EXPECT_EQ(a.sum_intensity, b.sum_intensity);
-  EXPECT_EQ(a.sum_intensity_sq, b.sum_intensity_sq);
-  EXPECT_EQ(a.sum_x, b.sum_x);
-  EXPECT_EQ(a.sum_y, b.sum_y);
-  EXPECT_EQ(a.sum_z, b.sum_z);
-  EXPECT_EQ(a.sum_xx, b.sum_xx);
-  EXPECT_EQ(a.sum_yy, b.sum_yy);
-  EXPECT_EQ(a.sum_zz, b.sum_zz);
-  EXPECT_EQ(a.sum_xy, b.sum_xy);
-  EXPECT_EQ(a.sum_xz, b.sum_xz);
-  EXPECT_EQ(a.sum_yz, b.sum_yz);
-}
 
 void configure(SensorPipeline& pipeline, ReturnModeSetting setting) {
   PipelineConfig config;
@@ -448,7 +432,7 @@ TEST(PipelinePacketCheck, EachRejectionIsCountedOnceUnderItsReasonAndChangesNoth
     const FrameResult& fa = clean.completed_frame(0);
     const FrameResult& fb = dirty.completed_frame(0);
     EXPECT_GT(fa.moments.samples(), 0U);  // the comparison below is not between empty frames
-    expect_same_moments(fa.moments, fb.moments);
+    test::expect_same_moments(fa.moments, fb.moments);
     EXPECT_EQ(fa.info.packets, fb.info.packets);
     EXPECT_EQ(fa.info.missing_packets, fb.info.missing_packets);
     EXPECT_EQ(fa.info.coverage_cdeg, fb.info.coverage_cdeg);

@@ -19,6 +19,7 @@
 #include "lidarwx/time_resolution.hpp"
 #include "lidarwx/vlp16_encoder.hpp"
 #include "support/packet_builder.hpp"
+#include "support/pipeline_runner.hpp"
 #include "support/reference_decoder.hpp"
 
 namespace lidarwx {
@@ -250,23 +251,6 @@ INSTANTIATE_TEST_SUITE_P(Rpm, DualStreamAgreement, testing::Values(300.0, 600.0,
 // With a point buffer the pipeline decodes every return through walk_returns(); without one
 // it takes a prefiltered hot path with its own copy of the dual-return rule. Both must put
 // exactly the same returns into the ROI, so their frames must be identical.
-void expect_same_moments(const RoiMoments& a, const RoiMoments& b) {
-  EXPECT_EQ(a.count, b.count);
-  EXPECT_EQ(a.sum_range_mm, b.sum_range_mm);
-  EXPECT_EQ(a.sum_phi_cdeg, b.sum_phi_cdeg);
-  EXPECT_EQ(a.sum_theta_cdeg, b.sum_theta_cdeg);
-  EXPECT_EQ(a.sum_intensity, b.sum_intensity);
-  EXPECT_EQ(a.sum_intensity_sq, b.sum_intensity_sq);
-  EXPECT_EQ(a.sum_x, b.sum_x);
-  EXPECT_EQ(a.sum_y, b.sum_y);
-  EXPECT_EQ(a.sum_z, b.sum_z);
-  EXPECT_EQ(a.sum_xx, b.sum_xx);
-  EXPECT_EQ(a.sum_yy, b.sum_yy);
-  EXPECT_EQ(a.sum_zz, b.sum_zz);
-  EXPECT_EQ(a.sum_xy, b.sum_xy);
-  EXPECT_EQ(a.sum_xz, b.sum_xz);
-  EXPECT_EQ(a.sum_yz, b.sum_yz);
-}
 
 struct Datagram {
   std::vector<std::uint8_t> bytes;
@@ -292,7 +276,7 @@ std::uint64_t expect_same_frames_with_and_without_points(const std::vector<Datag
       EXPECT_EQ(a.info.index, b.info.index);
       EXPECT_EQ(a.info.packets, b.info.packets);
       EXPECT_EQ(a.info.coverage_cdeg, b.info.coverage_cdeg);
-      expect_same_moments(a.moments, b.moments);
+      test::expect_same_moments(a.moments, b.moments);
       samples += a.moments.samples();
     }
   };

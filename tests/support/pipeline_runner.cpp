@@ -46,6 +46,24 @@ RunOutput run_packets(SensorPipeline& pipeline, const std::vector<Packet>& packe
   return out;
 }
 
+void expect_same_moments(const RoiMoments& a, const RoiMoments& b) {
+  EXPECT_EQ(a.count, b.count);
+  EXPECT_EQ(a.sum_range_mm, b.sum_range_mm);
+  EXPECT_EQ(a.sum_phi_cdeg, b.sum_phi_cdeg);
+  EXPECT_EQ(a.sum_theta_cdeg, b.sum_theta_cdeg);
+  EXPECT_EQ(a.sum_intensity, b.sum_intensity);
+  EXPECT_EQ(a.sum_intensity_sq, b.sum_intensity_sq);
+  EXPECT_EQ(a.sum_x, b.sum_x);
+  EXPECT_EQ(a.sum_y, b.sum_y);
+  EXPECT_EQ(a.sum_z, b.sum_z);
+  EXPECT_EQ(a.sum_xx, b.sum_xx);
+  EXPECT_EQ(a.sum_yy, b.sum_yy);
+  EXPECT_EQ(a.sum_zz, b.sum_zz);
+  EXPECT_EQ(a.sum_xy, b.sum_xy);
+  EXPECT_EQ(a.sum_xz, b.sum_xz);
+  EXPECT_EQ(a.sum_yz, b.sum_yz);
+}
+
 std::string test_data_path(const std::string& name) {
   return std::string(LIDARWX_TEST_DATA_DIR) + "/" + name;
 }

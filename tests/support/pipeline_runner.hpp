@@ -23,6 +23,9 @@ RunOutput run_packets(SensorPipeline& pipeline, const std::vector<Packet>& packe
 RunOutput run_recording(SensorPipeline& pipeline, const std::string& name,
                         bool collect_points = false);
 
+/// Adds a test failure for every moment that differs (exact comparison).
+void expect_same_moments(const RoiMoments& a, const RoiMoments& b);
+
 /// Absolute path of a file in tests/data.
 std::string test_data_path(const std::string& name);
 
