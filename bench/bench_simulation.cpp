@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
     }
     spec.condition = c.condition;
     spec.output_path = out;
+    spec.compute_features = false;  // as `lidarwx simulate` runs
     SimulationResult r;
     const double wall = run(spec, &r);
     std::printf("%-34s %10.2f %10.3f %10.1f %12llu\n", c.name, r.simulated_seconds, wall,
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
   }
   std::filesystem::remove(out);
   std::filesystem::remove(lidarwx::sim::labels_path(out));
-  std::printf("(one thread; includes reading the input, writing the pcap and decoding it back for the labels)\n");
+  std::printf("(one thread, as `lidarwx simulate` runs: input, weather, pcap, and a decode"
+              " of the output to cut the frames for the labels)\n");
   return 0;
 }

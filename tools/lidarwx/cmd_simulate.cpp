@@ -76,6 +76,7 @@ Command add_simulate_command(CLI::App& app) {
     spec.seed = a->seed;
     spec.output_path = a->out;
     spec.capture.data_port = static_cast<std::uint16_t>(a->port);
+    spec.compute_features = false;  // the labels need frame cuts only
     const bool tty = isatty(STDERR_FILENO) != 0;
     auto progress = [tty](double f) {
       if (tty) {

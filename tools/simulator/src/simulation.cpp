@@ -25,6 +25,11 @@ bool write_labels(const SimulationSpec& spec, SimulationResult* result, std::str
   static SensorPipeline pipeline;
   PipelineConfig config;
   config.sensor = SensorModel::vlp16;
+  if (!spec.compute_features) {
+    // A 1 mm box in a far corner: the ROI prefilter rejects nearly every return at once,
+    // while the frame cuts, which the labels need, stay the same.
+    config.roi = RoiBox{-200000, -199999, 199999, 200000, -200000, 200000, 0};
+  }
   if (pipeline.configure(config) != Status::ok) {
     *error = "internal: pipeline configuration";
     return false;
@@ -52,7 +57,9 @@ bool write_labels(const SimulationSpec& spec, SimulationResult* result, std::str
     out << line;
     ++result->frames;
     result->complete_frames += f.info.complete ? 1U : 0U;
-    result->frame_results.push_back(f);
+    if (spec.compute_features) {
+      result->frame_results.push_back(f);
+    }
   };
   for (const auto& d : datagrams) {
     const DatagramOutcome o = pipeline.process_datagram(d.bytes.data(), d.bytes.size(), d.host_time_us);

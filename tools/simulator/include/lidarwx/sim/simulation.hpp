@@ -26,6 +26,9 @@ struct SimulationSpec {
   std::uint64_t scene_seed = 0;
   std::string output_path;       ///< .pcap; labels go to output_path + ".labels.csv"
   host::CaptureOptions capture{};
+  /// Compute the features of every output frame (SimulationResult::frame_results); without
+  /// them the labels pass only cuts frames, which is much cheaper in fog.
+  bool compute_features = true;
 };
 
 struct SimulationResult {
