@@ -1,28 +1,30 @@
 // lidarwx: host command-line tool over the device library.
 #include <CLI/CLI.hpp>
 
-#include <cstdio>
-#include <map>
+#include <utility>
+#include <vector>
 
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"lidarwx: lidar weather features from VLP-16 recordings"};
+  using lidarwx::cli::Command;
+  CLI::App app{"lidarwx: decode VLP-16 recordings, compute their weather features, simulate weather"};
   app.require_subcommand(1);
-  std::map<const CLI::App*, lidarwx::cli::Command> commands;
-  auto decode = lidarwx::cli::add_decode_command(app);
-  commands[app.get_subcommand("decode")] = decode;
-  auto features = lidarwx::cli::add_features_command(app);
-  commands[app.get_subcommand("features")] = features;
-  auto simulate = lidarwx::cli::add_simulate_command(app);
-  commands[app.get_subcommand("simulate")] = simulate;
-  auto dataset = lidarwx::cli::add_dataset_command(app);
-  commands[app.get_subcommand("dataset")] = dataset;
+  const std::pair<const char*, Command (*)(CLI::App&)> subcommands[] = {
+      {"decode", lidarwx::cli::add_decode_command},
+      {"features", lidarwx::cli::add_features_command},
+      {"simulate", lidarwx::cli::add_simulate_command},
+      {"dataset", lidarwx::cli::add_dataset_command},
+  };
+  std::vector<std::pair<const CLI::App*, Command>> commands;
+  for (const auto& [name, add] : subcommands) {
+    Command run = add(app);
+    commands.emplace_back(app.get_subcommand(name), std::move(run));
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    return app.exit(e) == 0 ? 0 : 2;
   }
   for (const auto& [sub, run] : commands) {
     if (sub->parsed()) {
