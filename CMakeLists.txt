@@ -25,6 +25,7 @@ endif()
 
 # ---- device library: no heap, no exceptions, no RTTI, no clock ---------------------------
 add_library(lidarwx_device STATIC
+  lib/crc32.cpp
   lib/features.cpp
   lib/names.cpp
   lib/roi.cpp
@@ -33,6 +34,7 @@ add_library(lidarwx_device STATIC
   lib/sensor_pipeline.cpp
   lib/vlp16_decoder.cpp
   lib/vlp16_encoder.cpp
+  lib/weather_model.cpp
 )
 add_library(lidarwx::device ALIAS lidarwx_device)
 set_target_properties(lidarwx_device PROPERTIES OUTPUT_NAME lidarwx EXPORT_NAME device)

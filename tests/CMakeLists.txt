@@ -48,7 +48,8 @@ lidarwx_test(lidarwx_unit_tests
   test_time_resolution.cpp
   test_features.cpp
   test_accumulator_bounds.cpp
-  test_pipeline_config.cpp)
+  test_pipeline_config.cpp
+  test_weather_model.cpp)
 
 lidarwx_test(lidarwx_recording_tests
   test_capture_reader.cpp

@@ -1,4 +1,5 @@
-// Zero heap allocations across packet decode, ROI accumulation and feature computation.
+// Zero heap allocations across packet decode, ROI accumulation, feature computation and
+// fixed-point classification.
 // operator new/delete and malloc/calloc/realloc are replaced for this binary (built
 // without sanitizers); the counter is armed only around the code under test.
 #include <gtest/gtest.h>
@@ -7,6 +8,7 @@
 #include <new>
 
 #include "lidarwx/sensor_pipeline.hpp"
+#include "lidarwx/weather_model.hpp"
 #include "support/packet_builder.hpp"
 
 extern "C" void* __libc_malloc(std::size_t);
@@ -99,6 +101,15 @@ void run_without_allocation(vlp16::ReturnMode mode, DualCounting counting) {
       });
   static SensorPipeline pipeline;
   static PointBuffer<vlp16::kMaxReturnsPerPacket> points;
+  // A small hand-made model, so classification runs on every completed frame too.
+  LinearWeatherModel model{};
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    model.scaling[f].exponent = 8;
+    model.scaling[f].scale_q = 1 << 8;
+    model.classes[f % kClassCount].weight_q16[f] = 1 << 14;
+  }
+  model.calibration_q16 = {94548, 94548, 94548};  // log2(e), T = 1
+  std::uint32_t decisions = 0;
   PipelineConfig config;
   config.dual_counting = counting;
   std::uint32_t frames = 0;
@@ -114,12 +125,20 @@ void run_without_allocation(vlp16::ReturnMode mode, DualCounting counting) {
       const DatagramOutcome o = pipeline.process_datagram(
           packets[i].data(), packets[i].size(), 1700000000000000LL, i % 2 == 0 ? &points : nullptr);
       frames += o.frames_completed;
+      for (std::uint8_t k = 0; k < o.frames_completed; ++k) {
+        QuantizedFeatures q;
+        if (quantize_features(pipeline.completed_frame(k).features, model, &q, nullptr) ==
+            Status::ok) {
+          decisions += classify(q, model).confidence_q16 > 0U ? 1U : 0U;
+        }
+      }
     }
     frames += pipeline.flush();
     allocations = armed.count();
   }
   EXPECT_EQ(allocations, 0U);
   EXPECT_GE(frames, 10U);  // many frames were really completed, features computed
+  EXPECT_GE(decisions, frames - 1U);  // and classified (the flushed frame is not)
 }
 
 TEST(NoAllocation, StrongestStreamDecodeAccumulateAndFeatures) {

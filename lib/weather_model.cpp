@@ -1,0 +1,423 @@
+// Fixed-point linear weather model. Formats and overflow bounds: weather_model.hpp.
+#include "lidarwx/weather_model.hpp"
+
+#include "lidarwx/crc32.hpp"
+
+namespace lidarwx {
+namespace {
+
+// ---- arithmetic helpers --------------------------------------------------------------------
+
+/// v / 2^s rounded half up; s in [0, 63].
+constexpr std::int64_t rshift_round(std::int64_t v, unsigned s) {
+  return s == 0U ? v : (v >> s) + ((v >> (s - 1U)) & 1);
+}
+
+constexpr std::int32_t sat32(std::int64_t v) {
+  return v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : static_cast<std::int32_t>(v));
+}
+
+/// 2^e exactly, |e| <= 62 (bounded loop, no libm).
+double pow2(int e) {
+  double p = 1.0;
+  const double step = e >= 0 ? 2.0 : 0.5;
+  const int n = e >= 0 ? e : -e;
+  for (int i = 0; i < n && i < 62; ++i) {
+    p *= step;
+  }
+  return p;
+}
+
+// 2^(-i/256), i = 0..256, in Q2.30: computed at compile time from exp's Taylor series.
+constexpr double exp_taylor(double x) {
+  double term = 1.0;
+  double sum = 1.0;
+  for (int k = 1; k < 40; ++k) {
+    term *= x / k;
+    sum += term;
+  }
+  return sum;
+}
+
+constexpr std::array<std::uint32_t, 257> make_exp2_table() {
+  constexpr double kLn2 = 0.693147180559945309417232121458176568;
+  std::array<std::uint32_t, 257> t{};
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double v = exp_taylor(-static_cast<double>(i) * kLn2 / 256.0) * 1073741824.0;
+    t[i] = static_cast<std::uint32_t>(v + 0.5);
+  }
+  return t;
+}
+
+constexpr std::array<std::uint32_t, 257> kExp2Table = make_exp2_table();
+static_assert(kExp2Table[0] == (1U << 30), "2^0");
+static_assert(kExp2Table[256] == (1U << 29), "2^-1");
+
+std::int64_t evaluate(const LinearHead& head, const std::array<std::int32_t, kFeatureCount>& z) {
+  std::int64_t acc = static_cast<std::int64_t>(head.bias_q16) * (std::int64_t{1} << kZFracBits);
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    acc += static_cast<std::int64_t>(head.weight_q16[f]) * z[f];
+  }
+  return acc;
+}
+
+// ---- little-endian byte stream ---------------------------------------------------------
+
+struct Writer {
+  std::uint8_t* p;
+  std::size_t at = 0;
+  void u8(std::uint8_t v) { p[at++] = v; }
+  void u16(std::uint16_t v) {
+    u8(static_cast<std::uint8_t>(v & 0xFFU));
+    u8(static_cast<std::uint8_t>(v >> 8));
+  }
+  void u32(std::uint32_t v) {
+    for (unsigned k = 0; k < 4U; ++k) {
+      u8(static_cast<std::uint8_t>((v >> (8U * k)) & 0xFFU));
+    }
+  }
+  void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
+  void head(const LinearHead& h) {
+    for (const std::int32_t w : h.weight_q16) {
+      i32(w);
+    }
+    i32(h.bias_q16);
+  }
+};
+
+struct Reader {
+  const std::uint8_t* p;
+  std::size_t at = 0;
+  std::uint8_t u8() { return p[at++]; }
+  std::uint16_t u16() {
+    const std::uint16_t lo = u8();
+    return static_cast<std::uint16_t>(lo | (u8() << 8));
+  }
+  std::uint32_t u32() {
+    std::uint32_t v = 0;
+    for (unsigned k = 0; k < 4U; ++k) {
+      v |= static_cast<std::uint32_t>(u8()) << (8U * k);
+    }
+    return v;
+  }
+  std::int32_t i32() { return static_cast<std::int32_t>(u32()); }
+  void head(LinearHead* h) {
+    for (std::int32_t& w : h->weight_q16) {
+      w = i32();
+    }
+    h->bias_q16 = i32();
+  }
+};
+
+constexpr std::uint8_t kMagic[4] = {'L', 'W', 'X', 'M'};
+constexpr std::size_t kHeaderSize = 6;  // magic + format version
+
+void write_roi(Writer& w, const RoiBox& r) {
+  w.i32(r.x_min_mm);
+  w.i32(r.x_max_mm);
+  w.i32(r.y_min_mm);
+  w.i32(r.y_max_mm);
+  w.i32(r.z_min_mm);
+  w.i32(r.z_max_mm);
+  w.u32(r.min_range_mm);
+}
+
+RoiBox read_roi(Reader& r) {
+  RoiBox b;
+  b.x_min_mm = r.i32();
+  b.x_max_mm = r.i32();
+  b.y_min_mm = r.i32();
+  b.y_max_mm = r.i32();
+  b.z_min_mm = r.i32();
+  b.z_max_mm = r.i32();
+  b.min_range_mm = r.u32();
+  return b;
+}
+
+bool same_roi(const RoiBox& a, const RoiBox& b) {
+  return a.x_min_mm == b.x_min_mm && a.x_max_mm == b.x_max_mm && a.y_min_mm == b.y_min_mm &&
+         a.y_max_mm == b.y_max_mm && a.z_min_mm == b.z_min_mm && a.z_max_mm == b.z_max_mm &&
+         a.min_range_mm == b.min_range_mm;
+}
+
+}  // namespace
+
+const char* to_string(WeatherClass cls) {
+  switch (cls) {
+    case WeatherClass::clear: return "clear";
+    case WeatherClass::rain: return "rain";
+    case WeatherClass::fog: return "fog";
+  }
+  return "unknown";
+}
+
+const char* to_string(ModelCheck check) {
+  switch (check) {
+    case ModelCheck::ok: return "ok";
+    case ModelCheck::too_short: return "model too short (truncated)";
+    case ModelCheck::too_long: return "model too long (bytes after the CRC)";
+    case ModelCheck::bad_magic: return "not a lidarwx model (bad magic)";
+    case ModelCheck::unsupported_version: return "unsupported model format version";
+    case ModelCheck::bad_crc: return "model corrupted (CRC mismatch)";
+    case ModelCheck::out_of_range: return "model table field out of range";
+    case ModelCheck::sensor_mismatch: return "model trained for another sensor";
+    case ModelCheck::return_mode_mismatch: return "model trained for another return mode";
+    case ModelCheck::roi_mismatch: return "model trained for another ROI";
+    case ModelCheck::feature_version_mismatch: return "model trained on other feature definitions";
+    case ModelCheck::counting_mismatch: return "model trained with other dual-return counting";
+  }
+  return "unknown model check";
+}
+
+bool tables_in_range(const LinearWeatherModel& model) {
+  for (const FeatureScaling& s : model.scaling) {
+    if (s.exponent < kMinFeatureExponent || s.exponent > kMaxFeatureExponent ||
+        s.shift > kMaxScaleShift) {
+      return false;
+    }
+  }
+  return (model.regression_heads & ~(kHeadLog2Mor | kHeadRainRate)) == 0;
+}
+
+std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped) {
+  const int e = frac_bits < -62 ? -62 : (frac_bits > 62 ? 62 : frac_bits);
+  const double v = value * pow2(e);
+  if (!(v == v)) {  // NaN
+    if (clipped != nullptr) count_up(*clipped);
+    return 0;
+  }
+  if (v >= 2147483647.5) {
+    if (clipped != nullptr) count_up(*clipped);
+    return INT32_MAX;
+  }
+  if (v <= -2147483648.5) {
+    if (clipped != nullptr) count_up(*clipped);
+    return INT32_MIN;
+  }
+  // Round half away from zero; the truncating cast is a floor for the shifted magnitude.
+  const std::int64_t r = v >= 0.0 ? static_cast<std::int64_t>(v + 0.5)
+                                  : -static_cast<std::int64_t>(-v + 0.5);
+  return sat32(r);
+}
+
+Status quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
+                         QuantizedFeatures* out, std::uint32_t* clipped) {
+  if (out == nullptr) {
+    return Status::invalid_argument;
+  }
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    const FeatureScaling& s = model.scaling[f];
+    out->x_q[f] = features.valid(static_cast<Feature>(f))
+                      ? quantize_weight(features.value[f], s.exponent, clipped)
+                      : s.fill_q;
+  }
+  return Status::ok;
+}
+
+std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling,
+                         std::uint8_t* saturated) {
+  const std::int64_t d = static_cast<std::int64_t>(x_q) - scaling.mean_q;  // |d| < 2^32
+  const unsigned shift = scaling.shift > kMaxScaleShift ? 62U : scaling.shift;
+  const std::int64_t z = rshift_round(d * scaling.scale_q, shift);     // |d * s| < 2^63
+  if (z > kZLimitQ16 || z < -kZLimitQ16) {
+    if (saturated != nullptr && *saturated != UINT8_MAX) {
+      ++*saturated;
+    }
+    return z > 0 ? kZLimitQ16 : -kZLimitQ16;
+  }
+  return static_cast<std::int32_t>(z);
+}
+
+std::uint32_t exp2_neg_q30(std::uint32_t u_q16) {
+  const std::uint32_t k = u_q16 >> 16;
+  if (k >= 31U) {
+    return 0;
+  }
+  const std::uint32_t frac = u_q16 & 0xFFFFU;
+  const std::uint32_t i = frac >> 8;
+  const std::uint32_t rem = frac & 0xFFU;
+  const std::uint32_t hi = kExp2Table[i];
+  const std::uint32_t lo = kExp2Table[i + 1U];
+  const std::uint32_t t = hi - (((hi - lo) * rem + 128U) >> 8);  // (hi - lo) < 2^22
+  return k == 0U ? t : (t >> k) + ((t >> (k - 1U)) & 1U);
+}
+
+std::array<std::uint16_t, kClassCount> calibrated_probabilities(
+    const std::array<std::int64_t, kClassCount>& score, const LinearWeatherModel& model) {
+  std::array<std::int32_t, kClassCount> l{};
+  std::int32_t l_max = INT32_MIN;
+  for (std::size_t c = 0; c < kClassCount; ++c) {
+    const std::int64_t margin_q16 = sat32(rshift_round(score[c], kScoreFracBits - 16));
+    l[c] = sat32(rshift_round(margin_q16 * model.calibration_q16[c], 16));  // < 2^62
+    l_max = l[c] > l_max ? l[c] : l_max;
+  }
+  std::array<std::uint64_t, kClassCount> e{};
+  std::uint64_t sum = 0;
+  for (std::size_t c = 0; c < kClassCount; ++c) {
+    const std::int64_t u = static_cast<std::int64_t>(l_max) - l[c];  // 0 .. 2^32 - 1
+    e[c] = u >= (std::int64_t{31} << 16) ? 0U : exp2_neg_q30(static_cast<std::uint32_t>(u));
+    sum += e[c];  // the maximum contributes 2^30, so sum >= 2^30
+  }
+  std::array<std::uint16_t, kClassCount> p{};
+  for (std::size_t c = 0; c < kClassCount; ++c) {
+    const std::uint64_t q = ((e[c] << 16) + sum / 2U) / sum;
+    p[c] = static_cast<std::uint16_t>(q > 65535U ? 65535U : q);
+  }
+  return p;
+}
+
+WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherModel& model) {
+  WeatherDecision d;
+  std::array<std::int32_t, kFeatureCount> z{};
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    z[f] = standardize(features.x_q[f], model.scaling[f], &d.saturated_features);
+  }
+  std::size_t best = 0;
+  for (std::size_t c = 0; c < kClassCount; ++c) {
+    d.score[c] = evaluate(model.classes[c], z);
+    if (d.score[c] > d.score[best]) {
+      best = c;
+    }
+  }
+  d.cls = static_cast<WeatherClass>(best);
+  d.probability_q16 = calibrated_probabilities(d.score, model);
+  d.confidence_q16 = d.probability_q16[best];
+
+  if (d.cls == WeatherClass::fog && (model.regression_heads & kHeadLog2Mor) != 0U) {
+    std::int32_t y = sat32(rshift_round(evaluate(model.log2_mor, z), kScoreFracBits - 16));
+    y = y < 0 ? 0 : (y > kMaxLog2MorQ16 ? kMaxLog2MorQ16 : y);
+    // 2^y = 2^(y - 21) * 2^21; 2^(y - 21) <= 2^-1 in Q2.30, so >> 9 gives metres.
+    const std::uint32_t v = exp2_neg_q30(static_cast<std::uint32_t>((21 << 16) - y));
+    d.mor_m = static_cast<std::int32_t>((v >> 9) + ((v >> 8) & 1U));
+  }
+  if (d.cls == WeatherClass::rain && (model.regression_heads & kHeadRainRate) != 0U) {
+    const std::int64_t y = rshift_round(evaluate(model.rain_rate, z), kScoreFracBits - 8);
+    d.rain_rate_q8 = static_cast<std::uint16_t>(y < 0 ? 0 : (y > 65535 ? 65535 : y));
+  }
+  return d;
+}
+
+// ---- model file ---------------------------------------------------------------------------
+
+Status serialize_model(const LinearWeatherModel& model, const ModelIdentity& identity,
+                       std::uint8_t* out, std::size_t capacity, std::size_t* written) {
+  if (written != nullptr) {
+    *written = 0;
+  }
+  if (out == nullptr || !tables_in_range(model)) {
+    return Status::invalid_argument;
+  }
+  if (capacity < kModelFileSize) {
+    return Status::buffer_full;
+  }
+  Writer w{out};
+  for (const std::uint8_t m : kMagic) {
+    w.u8(m);
+  }
+  w.u16(kModelFormatVersion);
+  w.u16(identity.feature_version);
+  w.u8(static_cast<std::uint8_t>(identity.sensor));
+  w.u8(static_cast<std::uint8_t>(identity.return_mode));
+  w.u8(static_cast<std::uint8_t>(identity.dual_counting));
+  w.u8(model.regression_heads);
+  write_roi(w, identity.roi);
+  for (const FeatureScaling& s : model.scaling) {
+    w.u8(static_cast<std::uint8_t>(s.exponent));
+    w.u8(s.shift);
+    w.u16(0);  // reserved
+    w.i32(s.mean_q);
+    w.i32(s.scale_q);
+    w.i32(s.fill_q);
+  }
+  for (const LinearHead& h : model.classes) {
+    w.head(h);
+  }
+  for (const std::int32_t c : model.calibration_q16) {
+    w.i32(c);
+  }
+  w.head(model.log2_mor);
+  w.head(model.rain_rate);
+  w.u32(crc32(out, w.at));
+  if (written != nullptr) {
+    *written = w.at;
+  }
+  return Status::ok;
+}
+
+ModelCheck parse_model(const std::uint8_t* data, std::size_t size, const ModelIdentity& expected,
+                       LinearWeatherModel* out) {
+  if (data == nullptr || size < kHeaderSize) {
+    return ModelCheck::too_short;
+  }
+  Reader r{data};
+  for (const std::uint8_t m : kMagic) {
+    if (r.u8() != m) {
+      return ModelCheck::bad_magic;
+    }
+  }
+  if (r.u16() != kModelFormatVersion) {
+    return ModelCheck::unsupported_version;
+  }
+  if (size < kModelFileSize) {
+    return ModelCheck::too_short;
+  }
+  if (size > kModelFileSize) {
+    return ModelCheck::too_long;
+  }
+  Reader crc_reader{data, kModelFileSize - 4U};
+  if (crc_reader.u32() != crc32(data, kModelFileSize - 4U)) {
+    return ModelCheck::bad_crc;
+  }
+
+  ModelIdentity id;
+  id.feature_version = r.u16();
+  const std::uint8_t sensor = r.u8();
+  const std::uint8_t mode = r.u8();
+  const std::uint8_t counting = r.u8();
+  LinearWeatherModel m;
+  m.regression_heads = r.u8();
+  id.roi = read_roi(r);
+  bool reserved_zero = true;
+  for (FeatureScaling& s : m.scaling) {
+    s.exponent = static_cast<std::int8_t>(r.u8());
+    s.shift = r.u8();
+    reserved_zero = reserved_zero && r.u16() == 0U;
+    s.mean_q = r.i32();
+    s.scale_q = r.i32();
+    s.fill_q = r.i32();
+  }
+  for (LinearHead& h : m.classes) {
+    r.head(&h);
+  }
+  for (std::int32_t& c : m.calibration_q16) {
+    c = r.i32();
+  }
+  r.head(&m.log2_mor);
+  r.head(&m.rain_rate);
+
+  if (!reserved_zero || !tables_in_range(m)) {
+    return ModelCheck::out_of_range;
+  }
+  // Compare raw bytes: an unknown enum value is a mismatch, never a cast to an invalid enum.
+  if (sensor != static_cast<std::uint8_t>(expected.sensor)) {
+    return ModelCheck::sensor_mismatch;
+  }
+  if (mode != static_cast<std::uint8_t>(expected.return_mode)) {
+    return ModelCheck::return_mode_mismatch;
+  }
+  if (!same_roi(id.roi, expected.roi)) {
+    return ModelCheck::roi_mismatch;
+  }
+  if (id.feature_version != expected.feature_version) {
+    return ModelCheck::feature_version_mismatch;
+  }
+  if (counting != static_cast<std::uint8_t>(expected.dual_counting)) {
+    return ModelCheck::counting_mismatch;
+  }
+  if (out != nullptr) {
+    *out = m;
+  }
+  return ModelCheck::ok;
+}
+
+}  // namespace lidarwx
