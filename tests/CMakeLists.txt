@@ -63,6 +63,13 @@ if(LIDARWX_SIM_TEST_SOURCES)
   target_link_libraries(lidarwx_sim_tests PRIVATE lidarwx_sim)
 endif()
 
+# Host training and evaluation of the weather model (liblinear).
+file(GLOB LIDARWX_TRAIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/train/*.cpp)
+if(LIDARWX_TRAIN_TEST_SOURCES AND TARGET lidarwx_train)
+  lidarwx_test(lidarwx_train_tests ${LIDARWX_TRAIN_TEST_SOURCES})
+  target_link_libraries(lidarwx_train_tests PRIVATE lidarwx_train)
+endif()
+
 # Counts heap allocations by replacing operator new and malloc: no sanitizers here.
 lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
 

@@ -14,5 +14,7 @@ Command add_decode_command(CLI::App& app);
 Command add_features_command(CLI::App& app);
 Command add_simulate_command(CLI::App& app);
 Command add_dataset_command(CLI::App& app);
+Command add_train_command(CLI::App& app);
+Command add_eval_command(CLI::App& app);
 
 }  // namespace lidarwx::cli

@@ -1,0 +1,124 @@
+// Host training: a separable synthetic dataset, grouped CV, model files, determinism.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "lidarwx/train/training.hpp"
+
+namespace lidarwx::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Three well-separated Gaussian clusters in features 0..2, noise elsewhere.
+std::string write_dataset() {
+  const fs::path dir = fs::temp_directory_path() / ("lidarwx_train_" + std::to_string(getpid()));
+  fs::create_directories(dir / "dual");
+  std::ofstream out(dir / "dual" / "frames.csv");
+  out << "source,split,condition,mor_m,rain_mm_h,frame,complete,start_time";
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    out << ',' << feature_name(static_cast<Feature>(f));
+  }
+  out << ",valid_mask\n";
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const char* sources[] = {"a", "b", "c", "d", "e", "t1", "t2"};
+  out.precision(17);
+  for (int s = 0; s < 7; ++s) {
+    const char* split = s < 5 ? "train" : "test";
+    for (std::size_t c = 0; c < kClassCount; ++c) {
+      for (int i = 0; i < 12; ++i) {
+        out << sources[s] << ',' << split << ',' << to_string(static_cast<WeatherClass>(c))
+            << ",0,0," << i << ',' << (i == 11 ? 0 : 1) << ",0";
+        for (std::size_t f = 0; f < kFeatureCount; ++f) {
+          const double centre = f < 3 ? (f == c ? 50.0 : 10.0) : 100.0;
+          out << ',' << centre + (f < 3 ? 1.0 : 5.0) * noise(rng);
+        }
+        out << ",65535\n";
+      }
+    }
+  }
+  return dir.string();
+}
+
+class Training : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = write_dataset();
+    std::string error;
+    ASSERT_TRUE(read_frames(dir_ + "/dual/frames.csv", &all_, &error)) << error;
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static std::string dir_;
+  static std::vector<Frame> all_;
+};
+std::string Training::dir_;
+std::vector<Frame> Training::all_;
+
+std::vector<std::uint8_t> file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST_F(Training, ReadsCompleteFramesOnly) {
+  EXPECT_EQ(all_.size(), 7U * 3U * 11U);
+}
+
+TEST_F(Training, SeparableDataReachesMeanIouOneOnTheTestSplit) {
+  const TrainResult result = train_model(select_split(all_, "train"));
+  EXPECT_EQ(result.cv.size(), kCostGrid.size());
+  EXPECT_EQ(result.clipped, 0U);
+  const std::vector<Frame> test = select_split(all_, "test");
+  const EvalResult eval = evaluate(result.device, test, &result.float_model);
+  EXPECT_EQ(eval.frames, test.size());
+  EXPECT_DOUBLE_EQ(eval.device.mean_iou(), 1.0);
+  EXPECT_EQ(eval.agreement, eval.frames);
+}
+
+TEST_F(Training, GroupedFoldsNeverSplitASource) {
+  const std::vector<Frame> frames = select_split(all_, "train");
+  const std::vector<Fold> folds = source_folds(frames);
+  ASSERT_EQ(folds.size(), 5U);
+  for (const Fold& fold : folds) {
+    std::set<std::string> train_sources, validation_sources;
+    for (const std::size_t i : fold.train) train_sources.insert(frames[i].source);
+    for (const std::size_t i : fold.validation) validation_sources.insert(frames[i].source);
+    EXPECT_EQ(validation_sources, std::set<std::string>{fold.source});
+    EXPECT_EQ(train_sources.count(fold.source), 0U);
+    EXPECT_EQ(fold.train.size() + fold.validation.size(), frames.size());
+  }
+}
+
+TEST_F(Training, ModelFileParsesRoundTripsAndIsDeterministic) {
+  const ModelIdentity identity = training_identity(vlp16::ReturnMode::dual);
+  const std::string first = dir_ + "/first.lwxm", second = dir_ + "/second.lwxm";
+  std::string error;
+  ASSERT_TRUE(write_model_file(first, train_model(select_split(all_, "train")).device, identity, &error));
+  ASSERT_TRUE(write_model_file(second, train_model(select_split(all_, "train")).device, identity, &error));
+  EXPECT_EQ(file_bytes(first), file_bytes(second));
+  EXPECT_EQ(file_bytes(first).size(), kModelFileSize);
+  LinearWeatherModel parsed{};
+  ASSERT_TRUE(read_model_file(first, identity, &parsed, &error)) << error;
+  const std::string again = dir_ + "/again.lwxm";
+  ASSERT_TRUE(write_model_file(again, parsed, identity, &error));
+  EXPECT_EQ(file_bytes(again), file_bytes(first));
+}
+
+TEST_F(Training, EvalRefusesAModelOfAnotherReturnMode) {
+  const std::string path = dir_ + "/dual.lwxm";
+  std::string error;
+  ASSERT_TRUE(write_model_file(path, train_model(select_split(all_, "train")).device,
+                               training_identity(vlp16::ReturnMode::dual), &error));
+  LinearWeatherModel parsed{};
+  EXPECT_FALSE(read_model_file(path, training_identity(vlp16::ReturnMode::strongest), &parsed, &error));
+  EXPECT_NE(error.find(to_string(ModelCheck::return_mode_mismatch)), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace lidarwx::train

@@ -1,0 +1,66 @@
+// lidarwx train --data DIR --return-mode dual|strongest --out FILE.lwxm: the weather model.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "lidarwx/train/training.hpp"
+
+namespace lidarwx::cli {
+
+vlp16::ReturnMode parse_model_mode(const std::string& mode) {
+  return mode == "strongest" ? vlp16::ReturnMode::strongest
+         : mode == "last"    ? vlp16::ReturnMode::last
+                             : vlp16::ReturnMode::dual;
+}
+
+Command add_train_command(CLI::App& app) {
+  struct Args {
+    std::string data;
+    std::string mode = "dual";
+    std::string out;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "train", "Train the weather model (one-vs-rest linear SVM, C by grouped cross-validation) "
+               "on the train split of DATASET_DIR/<mode>/frames.csv");
+  cmd->add_option("--data", a->data, "Dataset folder from `lidarwx dataset build`")->required();
+  cmd->add_option("--return-mode", a->mode, "Return mode of the frames and the model")
+      ->check(CLI::IsMember({"dual", "strongest", "last"}))
+      ->capture_default_str();
+  cmd->add_option("--out", a->out, "Model file (.lwxm)")->required();
+  return [a]() {
+    std::vector<train::Frame> frames;
+    std::string error;
+    const std::string csv = a->data + "/" + a->mode + "/frames.csv";
+    if (!train::read_frames(csv, &frames, &error)) {
+      std::fprintf(stderr, "lidarwx train: %s\n", error.c_str());
+      return 1;
+    }
+    frames = train::select_split(frames, "train");
+    if (frames.empty()) {
+      std::fprintf(stderr, "lidarwx train: %s: no complete training frames\n", csv.c_str());
+      return 1;
+    }
+    const train::TrainResult result = train::train_model(frames);
+    std::printf("training frames: %zu, folds (sources): %zu\n", frames.size(),
+                train::source_folds(frames).size());
+    for (const train::CvScore& score : result.cv) {
+      std::printf("C = %-6g  cross-validated mean IoU = %.4f\n", score.cost, score.mean_iou);
+    }
+    std::printf("chosen C = %g\n", result.cost);
+    std::printf("clipped values in the fixed-point conversion: %u\n", result.clipped);
+    const train::EvalResult check = train::evaluate(result.device, frames, &result.float_model);
+    std::printf("training frames: fixed-point vs double decision agreement %zu/%zu, "
+                "mean IoU %.4f\n", check.agreement, check.frames, check.device.mean_iou());
+    if (!train::write_model_file(a->out, result.device,
+                                 train::training_identity(parse_model_mode(a->mode)), &error)) {
+      std::fprintf(stderr, "lidarwx train: %s\n", error.c_str());
+      return 1;
+    }
+    std::printf("model written to %s\n", a->out.c_str());
+    return 0;
+  };
+}
+
+}  // namespace lidarwx::cli

@@ -1,0 +1,18 @@
+# Host training of the weather model (liblinear, one-vs-rest linear SVM) and its evaluation
+# on the device path. Sources are globbed: one concept per file under src/.
+# Cross builds without the target's liblinear-dev skip it (the tool then has no train/eval).
+find_path(LIBLINEAR_INCLUDE_DIR linear.h)
+find_library(LIBLINEAR_LIBRARY linear)
+if(NOT LIBLINEAR_INCLUDE_DIR OR NOT LIBLINEAR_LIBRARY)
+  if(CMAKE_CROSSCOMPILING)
+    message(STATUS "liblinear not found for the target: lidarwx train/eval not built")
+    return()
+  endif()
+  message(FATAL_ERROR "liblinear not found: apt-get install liblinear-dev")
+endif()
+file(GLOB LIDARWX_TRAIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(lidarwx_train STATIC ${LIDARWX_TRAIN_SOURCES})
+target_include_directories(lidarwx_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(lidarwx_train PRIVATE ${LIBLINEAR_INCLUDE_DIR})
+target_link_libraries(lidarwx_train PUBLIC lidarwx_device PRIVATE ${LIBLINEAR_LIBRARY})
+lidarwx_host_flags(lidarwx_train)

@@ -1,0 +1,171 @@
+// Standardisation and the one-vs-rest linear SVM (liblinear), grouped cross-validation.
+#include <linear.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "lidarwx/train/training.hpp"
+
+namespace lidarwx::train {
+namespace {
+
+void quiet(const char* /*text*/) {}
+
+double z_value(const FloatModel& model, const FeatureVector& x, std::size_t f) {
+  return x.valid(static_cast<Feature>(f)) ? (x.value[f] - model.mean[f]) * model.inv_std[f] : 0.0;
+}
+
+void standardisation(const std::vector<Frame>& frames, FloatModel* model) {
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    double sum = 0.0, max_abs = 0.0;
+    std::size_t n = 0;
+    for (const Frame& frame : frames) {
+      if (frame.features.valid(static_cast<Feature>(f))) {
+        sum += frame.features.value[f];
+        max_abs = std::fmax(max_abs, std::fabs(frame.features.value[f]));
+        ++n;
+      }
+    }
+    const double mean = n == 0 ? 0.0 : sum / static_cast<double>(n);
+    double squares = 0.0;  // invalid features take the mean: they add nothing
+    for (const Frame& frame : frames) {
+      if (frame.features.valid(static_cast<Feature>(f))) {
+        const double d = frame.features.value[f] - mean;
+        squares += d * d;
+      }
+    }
+    const double sd = std::sqrt(squares / static_cast<double>(frames.size()));
+    model->mean[f] = mean;
+    model->inv_std[f] = sd > 1e-12 * std::fmax(1.0, std::fabs(mean)) ? 1.0 / sd : 0.0;
+    model->max_abs[f] = max_abs;
+  }
+}
+
+}  // namespace
+
+FloatModel fit(const std::vector<Frame>& frames, double cost) {
+  FloatModel model;
+  standardisation(frames, &model);
+  const std::size_t row = kFeatureCount + 2;  // 16 features, bias, terminator
+  std::vector<feature_node> nodes(frames.size() * row);
+  std::vector<feature_node*> x(frames.size());
+  std::vector<double> y(frames.size());
+  std::array<double, kClassCount> frequency{};
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    feature_node* node = &nodes[i * row];
+    for (std::size_t f = 0; f < kFeatureCount; ++f) {
+      node[f] = {static_cast<int>(f + 1), z_value(model, frames[i].features, f)};
+    }
+    node[kFeatureCount] = {static_cast<int>(kFeatureCount + 1), 1.0};
+    node[kFeatureCount + 1] = {-1, 0.0};
+    x[i] = node;
+    y[i] = static_cast<double>(frames[i].cls);
+    frequency[static_cast<std::size_t>(frames[i].cls)] += 1.0;
+  }
+  problem prob{};
+  prob.l = static_cast<int>(frames.size());
+  prob.n = static_cast<int>(kFeatureCount + 1);
+  prob.y = y.data();
+  prob.x = x.data();
+  prob.bias = 1.0;
+  std::array<int, kClassCount> labels{0, 1, 2};
+  std::array<double, kClassCount> weights{};
+  for (std::size_t c = 0; c < kClassCount; ++c) {  // inversely proportional to frequency
+    weights[c] = frequency[c] > 0.0
+                     ? static_cast<double>(frames.size()) / (kClassCount * frequency[c]) : 1.0;
+  }
+  parameter param{};
+  param.solver_type = L2R_L2LOSS_SVC;  // primal trust-region Newton: no random numbers
+  param.eps = 0.001;
+  param.C = cost;
+  param.nr_weight = static_cast<int>(kClassCount);
+  param.weight_label = labels.data();
+  param.weight = weights.data();
+  param.p = 0.1;
+  set_print_string_function(quiet);
+  std::srand(1);
+  struct model* trained = ::train(&prob, &param);
+  for (std::size_t c = 0; c < kClassCount; ++c) {
+    model.bias[c] = -1e6;  // a class absent from the training frames is never chosen
+  }
+  for (int k = 0; k < trained->nr_class; ++k) {
+    const auto c = static_cast<std::size_t>(trained->label[k]);
+    for (std::size_t f = 0; f < kFeatureCount; ++f) {
+      model.weight[c][f] = get_decfun_coef(trained, static_cast<int>(f + 1), k);
+    }
+    model.bias[c] = get_decfun_bias(trained, k);
+  }
+  free_and_destroy_model(&trained);
+  return model;
+}
+
+std::array<double, kClassCount> margins(const FloatModel& model, const FeatureVector& x) {
+  std::array<double, kClassCount> m{};
+  for (std::size_t c = 0; c < kClassCount; ++c) {
+    m[c] = model.bias[c];
+    for (std::size_t f = 0; f < kFeatureCount; ++f) {
+      m[c] += model.weight[c][f] * z_value(model, x, f);
+    }
+  }
+  return m;
+}
+
+WeatherClass predict(const FloatModel& model, const FeatureVector& x) {
+  const std::array<double, kClassCount> m = margins(model, x);
+  std::size_t best = 0;
+  for (std::size_t c = 1; c < kClassCount; ++c) {
+    best = m[c] > m[best] ? c : best;
+  }
+  return static_cast<WeatherClass>(best);
+}
+
+std::vector<Fold> source_folds(const std::vector<Frame>& frames) {
+  std::vector<Fold> folds;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    bool seen = false;
+    for (const Fold& fold : folds) {
+      seen = seen || fold.source == frames[i].source;
+    }
+    if (!seen) {
+      folds.push_back(Fold{frames[i].source, {}, {}});
+    }
+  }
+  for (Fold& fold : folds) {
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      (frames[i].source == fold.source ? fold.validation : fold.train).push_back(i);
+    }
+  }
+  return folds;
+}
+
+TrainResult train_model(const std::vector<Frame>& frames) {
+  TrainResult result;
+  const std::vector<Fold> folds = source_folds(frames);
+  double best = -1.0;
+  for (const double cost : kCostGrid) {
+    Confusion pooled;
+    for (const Fold& fold : folds) {
+      if (fold.train.empty()) {
+        continue;
+      }
+      std::vector<Frame> subset;
+      for (const std::size_t i : fold.train) {
+        subset.push_back(frames[i]);
+      }
+      const FloatModel m = fit(subset, cost);
+      for (const std::size_t i : fold.validation) {
+        pooled.add(frames[i].cls, predict(m, frames[i].features));
+      }
+    }
+    result.cv.push_back(CvScore{cost, pooled.mean_iou()});
+    if (pooled.mean_iou() > best) {
+      best = pooled.mean_iou();
+      result.cost = cost;
+    }
+  }
+  result.float_model = fit(frames, result.cost);
+  result.device = to_device(result.float_model, &result.clipped);
+  return result;
+}
+
+}  // namespace lidarwx::train

@@ -1,0 +1,63 @@
+// Confusion matrix and the paper's per-class rates.
+#include "lidarwx/train/training.hpp"
+
+namespace lidarwx::train {
+namespace {
+
+double ratio(std::size_t num, std::size_t den) {
+  return den == 0 ? 0.0 : static_cast<double>(num) / static_cast<double>(den);
+}
+
+}  // namespace
+
+void Confusion::add(WeatherClass truth, WeatherClass predicted) {
+  ++count[static_cast<std::size_t>(truth)][static_cast<std::size_t>(predicted)];
+}
+
+std::size_t Confusion::samples(std::size_t c) const {
+  std::size_t n = 0;
+  for (std::size_t p = 0; p < kClassCount; ++p) {
+    n += count[c][p];
+  }
+  return n;
+}
+
+double Confusion::tpr(std::size_t c) const { return ratio(count[c][c], samples(c)); }
+
+double Confusion::fpr(std::size_t c) const {
+  std::size_t fp = 0, negatives = 0;
+  for (std::size_t t = 0; t < kClassCount; ++t) {
+    if (t != c) {
+      fp += count[t][c];
+      negatives += samples(t);
+    }
+  }
+  return ratio(fp, negatives);
+}
+
+double Confusion::iou(std::size_t c) const {
+  std::size_t fp = 0;
+  for (std::size_t t = 0; t < kClassCount; ++t) {
+    fp += t != c ? count[t][c] : 0U;
+  }
+  const std::size_t fn = samples(c) - count[c][c];
+  return ratio(count[c][c], count[c][c] + fp + fn);
+}
+
+double Confusion::mean_iou() const {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t c = 0; c < kClassCount; ++c) {
+    std::size_t predicted = 0;
+    for (std::size_t t = 0; t < kClassCount; ++t) {
+      predicted += count[t][c];
+    }
+    if (samples(c) + predicted > 0) {
+      sum += iou(c);
+      ++n;
+    }
+  }
+  return n == 0 ? 0.0 : sum / static_cast<double>(n);
+}
+
+}  // namespace lidarwx::train
