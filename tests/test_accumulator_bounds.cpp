@@ -14,21 +14,26 @@ namespace {
 
 using Wide = __int128;
 
-TEST(AccumulatorBounds, WorstCaseDualFrameAtMaximumRangeAndIntensityIsExact) {
+// The largest frame the pipeline accepts, every return inside an ROI that spans all space,
+// from a sensor that stands still (so every packet falls into one frame): the worst case.
+test::RunOutput run_worst_case(vlp16::Echo strongest, vlp16::Echo last, bool collect_points) {
   PipelineConfig config;
   config.max_packets_per_frame = kMaxPacketsPerFrameLimit;
   config.roi = RoiBox{-200000, 200000, -200000, 200000, -200000, 200000, 0};
   static SensorPipeline pipeline;
-  ASSERT_EQ(pipeline.configure(config), Status::ok);
+  EXPECT_EQ(pipeline.configure(config), Status::ok);
   test::StreamSpec spec;
   spec.mode = vlp16::ReturnMode::dual;
-  spec.rpm = 0.0;  // the sensor stands still: every packet falls into one frame
+  spec.rpm = 0.0;
   spec.start_azimuth_cdeg = 4500;
+  const auto packets = test::make_stream(spec, kMaxPacketsPerFrameLimit,
+                                         test::uniform_filler(spec.mode, strongest, last));
+  return test::run_packets(pipeline, packets, collect_points);
+}
+
+TEST(AccumulatorBounds, WorstCaseDualFrameAtMaximumRangeAndIntensityIsExact) {
   // Distinct pairs: 65535 (strongest) and 65534 (last), both 255, every record.
-  const auto packets = test::make_stream(
-      spec, kMaxPacketsPerFrameLimit,
-      test::uniform_filler(spec.mode, {65535, 255}, {65534, 255}));
-  const test::RunOutput out = test::run_packets(pipeline, packets, true);
+  const test::RunOutput out = run_worst_case({65535, 255}, {65534, 255}, true);
   ASSERT_EQ(out.frames.size(), 1U);
   const RoiMoments& m = out.frames[0].moments;
   const std::vector<Point>& pts = out.frame_points[0];
@@ -66,17 +71,7 @@ TEST(AccumulatorBounds, WorstCaseDualFrameAtMaximumRangeAndIntensityIsExact) {
 }
 
 TEST(AccumulatorBounds, IdenticalPairsAtMaximumCountTwiceWithoutOverflow) {
-  PipelineConfig config;
-  config.max_packets_per_frame = kMaxPacketsPerFrameLimit;
-  config.roi = RoiBox{-200000, 200000, -200000, 200000, -200000, 200000, 0};
-  static SensorPipeline pipeline;
-  ASSERT_EQ(pipeline.configure(config), Status::ok);
-  test::StreamSpec spec;
-  spec.mode = vlp16::ReturnMode::dual;
-  spec.rpm = 0.0;
-  const auto packets = test::make_stream(
-      spec, kMaxPacketsPerFrameLimit, test::uniform_filler(spec.mode, {65535, 255}, {65535, 255}));
-  const test::RunOutput out = test::run_packets(pipeline, packets);
+  const test::RunOutput out = run_worst_case({65535, 255}, {65535, 255}, false);
   ASSERT_EQ(out.frames.size(), 1U);
   const RoiMoments& m = out.frames[0].moments;
   const std::uint64_t records = std::uint64_t{kMaxPacketsPerFrameLimit} * vlp16::kMaxReturnsPerPacket;
