@@ -50,7 +50,7 @@ sim::RayEchoes cast(const sim::Scene& scene, const sim::Vec3& o, const sim::Vec3
 }
 
 // Non-ground echoes of one revolution inside the paper's near ego-lane region, in the
-// sensor frame (default mount: the world frame shifted down by the mount height).
+// sensor frame (the scenario's mount: the world frame shifted down by the mount height).
 struct RoiStats {
   int points = 0;
   double mean_x = 0.0;
@@ -61,6 +61,7 @@ RoiStats roi_stats(sim::Scene scene, double scene_start_s) {
   sim::SceneSourceConfig config;
   config.scene_start_s = scene_start_s;
   config.extra_cdeg = 0;
+  config.mount_height_m = scene.info().mount_height_m;
   sim::SceneSource source(std::move(scene), config, 1, 3);
   RoiStats s;
   sim::FiringGroup g;
@@ -220,8 +221,11 @@ TEST(Scene, CulledCastMatchesBruteForce) {
         ASSERT_EQ(a.echoes[k].intensity, b.echoes[k].intensity);
       }
     }
-    EXPECT_LT(indexed.mean_candidates(), 0.2 * static_cast<double>(plain.primitive_count()))
-        << sim::to_string(type);
+    // The cull pays off in large scenes; a hall's four walls are in every sector.
+    if (plain.primitive_count() > 100) {
+      EXPECT_LT(indexed.mean_candidates(), 0.2 * static_cast<double>(plain.primitive_count()))
+          << sim::to_string(type);
+    }
   }
 }
 
@@ -303,11 +307,15 @@ TEST(SceneSource, SameSeedSameEchoesOtherSeedOtherScene) {
 
 TEST(Scene, EveryScenarioKeepsItsEgoLanePromise) {
   for (sim::ScenarioType type : sim::kScenarioTypes) {
+    if (type == sim::ScenarioType::indoor_hall) {
+      continue;  // no road: furniture may hide the front wall, and that is the point of it
+    }
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
       sim::Scene scene = sim::Scene::generate(type, seed);
       const sim::ScenarioInfo info = scene.info();
       EXPECT_EQ(info.type, type);
-      if (type != sim::ScenarioType::empty_road && type != sim::ScenarioType::inner_city) {
+      if (type != sim::ScenarioType::empty_road && type != sim::ScenarioType::inner_city &&
+          type != sim::ScenarioType::roof_mount) {
         EXPECT_TRUE(info.ego_lane_object) << sim::to_string(type);
       }
       const RoiStats s = roi_stats(std::move(scene), info.ego_lane_from_s);

@@ -1,4 +1,5 @@
-// lidarwx eval --model FILE.lwxm --data DIR: the paper's table on the test split.
+// lidarwx eval --model FILE.lwxm --data DIR: the paper's table on the test split, for the
+// device SVM and the kNN baseline, plus calibration and regression errors.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -10,20 +11,54 @@ namespace lidarwx::cli {
 
 vlp16::ReturnMode parse_model_mode(const std::string& mode);  // cmd_train.cpp
 
+namespace {
+
+void print_table(const char* name, const train::Confusion& m) {
+  std::printf("\n%s\n%-6s %8s %8s %8s %8s %8s\n", name, "class", "samples", "TPR", "FPR", "miss",
+              "IoU");
+  for (std::size_t c = 0; c < kClassCount; ++c) {
+    std::printf("%-6s %8zu %8.4f %8.4f %8.4f %8.4f\n", to_string(static_cast<WeatherClass>(c)),
+                m.samples(c), m.tpr(c), m.fpr(c), 1.0 - m.tpr(c), m.iou(c));
+  }
+  std::printf("mean IoU: %.4f   (FPR = FP / (FP + TN); miss = 1 - TPR, the paper's \"FPR\")\n",
+              m.mean_iou());
+  std::printf("confusion (rows truth, columns predicted):\n%-6s", "");
+  for (std::size_t p = 0; p < kClassCount; ++p) {
+    std::printf(" %8s", to_string(static_cast<WeatherClass>(p)));
+  }
+  std::printf("\n");
+  for (std::size_t t = 0; t < kClassCount; ++t) {
+    std::printf("%-6s", to_string(static_cast<WeatherClass>(t)));
+    for (std::size_t p = 0; p < kClassCount; ++p) {
+      std::printf(" %8zu", m.count[t][p]);
+    }
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
 Command add_eval_command(CLI::App& app) {
   struct Args {
     std::string model;
     std::string data;
     std::string mode = "dual";
+    std::string png;
+    std::size_t k = 10;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "Classify the test split of DATASET_DIR/<mode>/frames.csv on the device path "
-              "and print per-class TPR, FPR, miss rate, IoU and the confusion matrix");
+              "and with the kNN baseline; print per-class TPR, FPR, miss rate, IoU, the "
+              "confusion matrix, the calibration error and the MOR and rain-rate errors");
   cmd->add_option("--model", a->model, "Model file from `lidarwx train`")->required();
   cmd->add_option("--data", a->data, "Dataset folder from `lidarwx dataset build`")->required();
   cmd->add_option("--return-mode", a->mode, "Return mode of the frames (the model must match)")
       ->check(CLI::IsMember({"dual", "strongest", "last"}))
+      ->capture_default_str();
+  cmd->add_option("--png", a->png, "Write the device confusion matrix to this PNG");
+  cmd->add_option("--knn", a->k, "k of the kNN baseline (trained on the train split)")
+      ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   return [a]() {
     LinearWeatherModel model{};
@@ -33,37 +68,55 @@ Command add_eval_command(CLI::App& app) {
       std::fprintf(stderr, "lidarwx eval: %s\n", error.c_str());
       return 1;
     }
-    std::vector<train::Frame> frames;
+    std::vector<train::Frame> all;
     const std::string csv = a->data + "/" + a->mode + "/frames.csv";
-    if (!train::read_frames(csv, &frames, &error)) {
+    if (!train::read_frames(csv, &all, &error)) {
       std::fprintf(stderr, "lidarwx eval: %s\n", error.c_str());
       return 1;
     }
-    frames = train::select_split(frames, "test");
+    const std::vector<train::Frame> frames = train::select_split(all, "test");
+    const std::vector<train::Frame> training = train::select_split(all, "train");
+    if (frames.empty() || training.empty()) {
+      std::fprintf(stderr, "lidarwx eval: %s: needs complete frames in both splits\n",
+                   csv.c_str());
+      return 1;
+    }
     const train::FloatModel reference = train::to_float(model);
     const train::EvalResult r = train::evaluate(model, frames, &reference);
-    const train::Confusion& m = r.device;
-    std::printf("test frames: %zu (%s)\n", r.frames, csv.c_str());
-    std::printf("%-6s %8s %8s %8s %8s %8s\n", "class", "samples", "TPR", "FPR", "miss", "IoU");
-    for (std::size_t c = 0; c < kClassCount; ++c) {
-      std::printf("%-6s %8zu %8.4f %8.4f %8.4f %8.4f\n", to_string(static_cast<WeatherClass>(c)),
-                  m.samples(c), m.tpr(c), m.fpr(c), 1.0 - m.tpr(c), m.iou(c));
+    std::printf("test frames: %zu (%s), training frames for kNN: %zu\n", r.frames, csv.c_str(),
+                training.size());
+    print_table("linear SVM, fixed point on the device path", r.device);
+    std::printf("fixed-point vs double decision agreement: %zu/%zu (%.2f %%); largest score "
+                "error %.3g; clipped features: %u\n",
+                r.agreement, r.frames, 100.0 * static_cast<double>(r.agreement) /
+                                           static_cast<double>(r.frames),
+                static_cast<double>(r.max_score_error_q32) / 4294967296.0, r.clipped);
+    std::printf("expected calibration error of the confidence (10 bins): %.4f\n", r.ece);
+    for (const auto& [mor, mae] : r.mor_mae) {
+      std::printf("fog MOR %5g m: mean absolute error of the MOR estimate %7.1f m\n", mor, mae);
     }
-    std::printf("mean IoU: %.4f\n", m.mean_iou());
-    std::printf("confusion (rows truth, columns predicted):\n%-6s", "");
-    for (std::size_t p = 0; p < kClassCount; ++p) {
-      std::printf(" %8s", to_string(static_cast<WeatherClass>(p)));
+    for (const auto& [rate, mae] : r.rain_mae) {
+      std::printf("rain %4g mm/h: mean absolute error of the rain-rate estimate %6.1f mm/h\n",
+                  rate, mae);
     }
-    std::printf("\n");
-    for (std::size_t t = 0; t < kClassCount; ++t) {
-      std::printf("%-6s", to_string(static_cast<WeatherClass>(t)));
-      for (std::size_t p = 0; p < kClassCount; ++p) {
-        std::printf(" %8zu", m.count[t][p]);
+    const train::KnnClassifier knn(training, a->k);
+    train::Confusion knn_confusion;
+    for (const train::Frame& frame : frames) {
+      knn_confusion.add(frame.cls, knn.predict(frame.features));
+    }
+    char title[64];
+    std::snprintf(title, sizeof title, "kNN baseline, k = %zu, double precision", a->k);
+    print_table(title, knn_confusion);
+    if (!a->png.empty()) {
+      char caption[96];
+      std::snprintf(caption, sizeof caption, "%s svm mean IoU %.1f%%", a->mode.c_str(),
+                    100.0 * r.device.mean_iou());
+      if (!train::write_confusion_png(a->png, r.device, caption, &error)) {
+        std::fprintf(stderr, "lidarwx eval: %s\n", error.c_str());
+        return 1;
       }
-      std::printf("\n");
+      std::printf("\nconfusion matrix written to %s\n", a->png.c_str());
     }
-    std::printf("fixed-point vs double decision agreement: %zu/%zu; clipped features: %u\n",
-                r.agreement, r.frames, r.clipped);
     return 0;
   };
 }

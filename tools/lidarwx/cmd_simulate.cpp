@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "lidarwx/sim/scene.hpp"
 #include "lidarwx/sim/simulation.hpp"
 
 namespace lidarwx::cli {
@@ -39,9 +40,7 @@ Command add_simulate_command(CLI::App& app) {
       "simulate", "Add simulated fog or rain to a recording or a generated road scene "
                   "(docs/simulation.md); writes a pcap and FILE.labels.csv");
   auto* in = sub->add_option("--in", a->in, "Recording: pcap, pcapng or raw 1206-byte payloads");
-  auto* scene = sub->add_option("--scene", a->scene,
-                                "Generated scene: empty_road, traffic_jam, inner_city, "
-                                "approaching_car, leaving_car, crossing_pedestrian");
+  auto* scene = sub->add_option("--scene", a->scene, "Generated scene: " + sim::scenario_names());
   sub->add_option("--frames", a->frames, "Revolutions of the generated scene")->needs(scene);
   in->excludes(scene);
   auto* clear = sub->add_flag("--clear", a->clear, "No weather");

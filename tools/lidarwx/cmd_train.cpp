@@ -49,6 +49,10 @@ Command add_train_command(CLI::App& app) {
       std::printf("C = %-6g  cross-validated mean IoU = %.4f\n", score.cost, score.mean_iou);
     }
     std::printf("chosen C = %g\n", result.cost);
+    std::printf("softmax temperature (out-of-fold likelihood): %.4f\n",
+                result.float_model.temperature);
+    std::printf("regression heads (log2 MOR in fog, rain rate in rain): %s\n",
+                result.float_model.has_regression ? "fitted" : "not fitted (too few frames)");
     std::printf("clipped values in the fixed-point conversion: %u\n", result.clipped);
     const train::EvalResult check = train::evaluate(result.device, frames, &result.float_model);
     std::printf("training frames: fixed-point vs double decision agreement %zu/%zu, "

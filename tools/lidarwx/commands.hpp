@@ -16,5 +16,7 @@ Command add_simulate_command(CLI::App& app);
 Command add_dataset_command(CLI::App& app);
 Command add_train_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);
+Command add_classify_command(CLI::App& app);
+Command add_model_header_command(CLI::App& app);
 
 }  // namespace lidarwx::cli

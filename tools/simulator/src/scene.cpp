@@ -20,7 +20,8 @@ constexpr std::size_t kMaxLeaves = 8;
 constexpr double kSectorMarginRad = 1e-4;
 
 constexpr const char* kNames[] = {"empty_road",      "traffic_jam", "inner_city",
-                                  "approaching_car", "leaving_car", "crossing_pedestrian"};
+                                  "approaching_car", "leaving_car", "crossing_pedestrian",
+                                  "indoor_hall",     "roof_mount"};
 
 std::uint64_t hash_cell(std::int64_t ix, std::int64_t iy, std::uint64_t seed) {
   std::uint64_t z = seed ^ (static_cast<std::uint64_t>(ix) * 0x9E3779B97F4A7C15ULL) ^
@@ -1056,6 +1057,95 @@ ScenarioInfo crossing_pedestrian(Scene& s, Rng& r) {
   return info;
 }
 
+
+// A hall or lab: floor, walls, pillars, shelves, tables and people around a sensor on a stand
+// 0.4-1.6 m high. The real clear recordings look like this (median range 1-5 m, bright
+// returns close by); they are the false alarms a visibility monitor must not raise.
+ScenarioInfo indoor_hall(Scene& s, Rng& r) {
+  Ground g;
+  g.reflectivity = uni(r, 8.0, 40.0);
+  g.texture = uni(r, 0.0, 0.3);
+  g.texture_seed = r.next_u64();
+  const double front = uni(r, 6.0, 16.0);
+  const double back = -uni(r, 3.0, 15.0);
+  const double left = uni(r, 2.0, 10.0);
+  const double right = -uni(r, 2.0, 10.0);
+  const double height = uni(r, 2.6, 6.0);
+  const double wall = uni(r, 15.0, 80.0);
+  Pose origin;
+  auto slab = [&](double x0, double x1, double y0, double y1, double z0, double z1,
+                  double refl) {
+    part(s, origin, 0.5 * (x0 + x1), 0.5 * (y0 + y1), z0, z1, 0.5 * (x1 - x0),
+         0.5 * (y1 - y0), solid(refl));
+  };
+  slab(front, front + 0.3, right, left, 0.0, height, wall);
+  slab(back - 0.3, back, right, left, 0.0, height, wall);
+  slab(back, front, left, left + 0.3, 0.0, height, wall);
+  slab(back, front, right - 0.3, right, 0.0, height, wall);
+  if (chance(r, 0.5)) {
+    slab(back, front, right, left, height, height + 0.2, uni(r, 20.0, 80.0));  // ceiling
+  }
+  // Furniture and equipment, some of it within a metre or two of the sensor.
+  for (int k = uni_int(r, 4, 14); k > 0; --k) {
+    const double x = uni(r, back + 0.5, front - 0.5);
+    const double y = uni(r, right + 0.5, left - 0.5);
+    const double hx = uni(r, 0.15, 1.0);
+    const double hy = uni(r, 0.15, 1.0);
+    if (std::fabs(x) < hx + 0.3 && std::fabs(y) < hy + 0.3) continue;  // keep the stand free
+    const double top = uni(r, 0.3, 2.2);
+    const double z0 = chance(r, 0.4) ? top - uni(r, 0.03, 0.1) : 0.0;  // a table top
+    const double refl = chance(r, 0.1) ? uni(r, 150.0, 255.0) : uni(r, 5.0, 90.0);
+    slab(x - hx, x + hx, y - hy, y + hy, z0, top, refl);
+  }
+  for (int k = uni_int(r, 0, 4); k > 0; --k) {
+    cylinder(s, uni(r, back + 0.5, front - 0.5), chance(r, 0.5) ? left - 0.4 : right + 0.4,
+             0.0, height, uni(r, 0.15, 0.4), solid(uni(r, 20.0, 70.0)));
+  }
+  for (int k = uni_int(r, 0, 3); k > 0; --k) {
+    const double x = uni(r, 1.0, front - 0.5);
+    add_pedestrian(s, r, x, uni(r, right + 0.5, left - 0.5),
+                   moving(uni(r, 0.0, 1.2), uni(r, 0.0, 2.0 * kPi), uni(r, 0.5, 3.0)));
+  }
+  s.set_ground(g);
+  ScenarioInfo info;
+  info.lanes_same = 1;
+  info.lane_width_m = std::min(3.0, left - right);
+  info.mount_height_m = uni(r, 0.4, 1.6);  // no promise: furniture may hide the front wall
+  return info;
+}
+
+// A road scene seen from the roof of the ego vehicle: the roof, a rack and a light bar in
+// front of the sensor return within 1-2 m on every revolution, as mounts do on real cars.
+ScenarioInfo roof_mount(Scene& s, Rng& r) {
+  Ground g;
+  const Road road = event_base(s, g, r, chance(r, 0.5));
+  const double sensor = uni(r, 1.75, 2.2);
+  const double roof = sensor - uni(r, 0.12, 0.4);
+  const double paint = uni(r, 10.0, 80.0);
+  Pose ego;
+  part(s, ego, -0.8, 0.0, 0.2, roof, uni(r, 1.2, 1.6), uni(r, 0.8, 0.95), solid(paint));
+  // The hood, lower and further forward.
+  part(s, ego, 1.6, 0.0, 0.2, roof - uni(r, 0.5, 0.7), 1.0, 0.85, solid(paint));
+  if (chance(r, 0.6)) {  // roof rack bars across the roof
+    for (double x = -0.4; x < 0.5; x += uni(r, 0.3, 0.6)) {
+      part(s, ego, x, 0.0, roof, roof + uni(r, 0.04, 0.08), 0.02, 0.6, solid(uni(r, 5.0, 40.0)));
+    }
+  }
+  // The VLP-16 looks no lower than 15 degrees down, so what it sees of its own vehicle
+  // stands near the sensor's height: the bracket ahead of it, a light bar, a second sensor.
+  // A post hides a few degrees of azimuth; a bar below the sensor only the lowest beams.
+  part(s, ego, uni(r, 0.5, 1.2), uni(r, -0.5, 0.5), roof, sensor + uni(r, -0.1, 0.1),
+       uni(r, 0.03, 0.08), uni(r, 0.03, 0.12), solid(uni(r, 10.0, 90.0)));
+  if (chance(r, 0.5)) {
+    part(s, ego, uni(r, 0.6, 1.2), 0.0, roof, sensor - uni(r, 0.1, 0.2), 0.04,
+         uni(r, 0.4, 0.8), solid(uni(r, 30.0, 220.0)));
+  }
+  s.set_ground(g);
+  ScenarioInfo info = info_for(road);
+  info.mount_height_m = sensor;
+  return info;
+}
+
 }  // namespace
 
 Scene Scene::generate(ScenarioType type, std::uint64_t seed) {
@@ -1071,6 +1161,8 @@ Scene Scene::generate(ScenarioType type, std::uint64_t seed) {
     case ScenarioType::approaching_car: info = approaching_car(s, r); break;
     case ScenarioType::leaving_car: info = leaving_car(s, r); break;
     case ScenarioType::crossing_pedestrian: info = crossing_pedestrian(s, r); break;
+    case ScenarioType::indoor_hall: info = indoor_hall(s, r); break;
+    case ScenarioType::roof_mount: info = roof_mount(s, r); break;
   }
   info.type = type;
   info.seed = seed;

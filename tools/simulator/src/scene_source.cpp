@@ -173,7 +173,10 @@ std::unique_ptr<SceneSource> make_scene_source(const std::string& name, std::uin
   if (!parse_scenario(name, &type)) {
     return nullptr;
   }
-  return std::make_unique<SceneSource>(Scene::generate(type, seed), config, frames, seed);
+  Scene scene = Scene::generate(type, seed);
+  SceneSourceConfig mounted = config;
+  mounted.mount_height_m = scene.info().mount_height_m;  // the scenario's own mount
+  return std::make_unique<SceneSource>(std::move(scene), mounted, frames, seed);
 }
 
 }  // namespace lidarwx::sim

@@ -1,6 +1,8 @@
 // Float model <-> fixed-point device model, model files, device-path evaluation.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include "lidarwx/train/training.hpp"
 
@@ -45,9 +47,20 @@ LinearWeatherModel to_device(const FloatModel& model, std::uint32_t* clipped) {
       device.classes[c].weight_q16[f] = quantize_weight(model.weight[c][f], kWeightFracBits, clipped);
     }
     device.classes[c].bias_q16 = quantize_weight(model.bias[c], kWeightFracBits, clipped);
-    device.calibration_q16[c] = quantize_weight(kLog2E, 16, clipped);  // temperature 1
+    device.calibration_q16[c] = quantize_weight(kLog2E / model.temperature, 16, clipped);
   }
   device.regression_heads = 0;
+  if (model.has_regression) {
+    auto head = [clipped](const std::array<double, kFeatureCount + 1>& w, LinearHead* out) {
+      for (std::size_t f = 0; f < kFeatureCount; ++f) {
+        out->weight_q16[f] = quantize_weight(w[f], kWeightFracBits, clipped);
+      }
+      out->bias_q16 = quantize_weight(w[kFeatureCount], kWeightFracBits, clipped);
+    };
+    head(model.log2_mor, &device.log2_mor);
+    head(model.rain_rate, &device.rain_rate);
+    device.regression_heads = kHeadLog2Mor | kHeadRainRate;
+  }
   return device;
 }
 
@@ -65,6 +78,18 @@ FloatModel to_float(const LinearWeatherModel& device) {
     }
     model.bias[c] = std::ldexp(static_cast<double>(device.classes[c].bias_q16), -kWeightFracBits);
   }
+  if (device.calibration_q16[0] > 0) {
+    model.temperature = kLog2E / std::ldexp(static_cast<double>(device.calibration_q16[0]), -16);
+  }
+  auto head = [](const LinearHead& h, std::array<double, kFeatureCount + 1>* w) {
+    for (std::size_t f = 0; f < kFeatureCount; ++f) {
+      (*w)[f] = std::ldexp(static_cast<double>(h.weight_q16[f]), -kWeightFracBits);
+    }
+    (*w)[kFeatureCount] = std::ldexp(static_cast<double>(h.bias_q16), -kWeightFracBits);
+  };
+  head(device.log2_mor, &model.log2_mor);
+  head(device.rain_rate, &model.rain_rate);
+  model.has_regression = device.regression_heads == (kHeadLog2Mor | kHeadRainRate);
   return model;
 }
 
@@ -121,6 +146,10 @@ bool read_model_file(const std::string& path, const ModelIdentity& expected,
 EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& frames,
                     const FloatModel* reference) {
   EvalResult result;
+  std::vector<double> confidence;
+  std::vector<bool> correct;
+  std::map<double, std::pair<double, std::size_t>> mor_error;   // level -> (sum, n)
+  std::map<double, std::pair<double, std::size_t>> rain_error;
   for (const Frame& frame : frames) {
     QuantizedFeatures q;
     if (quantize_features(frame.features, model, &q, &result.clipped) != Status::ok) {
@@ -129,9 +158,34 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
     const WeatherDecision decision = classify(q, model);
     result.device.add(frame.cls, decision.cls);
     ++result.frames;
-    if (reference != nullptr && predict(*reference, frame.features) == decision.cls) {
-      ++result.agreement;
+    confidence.push_back(static_cast<double>(decision.confidence_q16) / 65536.0);
+    correct.push_back(decision.cls == frame.cls);
+    if (frame.cls == WeatherClass::fog && decision.cls == WeatherClass::fog && frame.mor_m > 0.0) {
+      auto& e = mor_error[frame.mor_m];
+      e.first += std::fabs(static_cast<double>(decision.mor_m) - frame.mor_m);
+      ++e.second;
     }
+    if (frame.cls == WeatherClass::rain && decision.cls == WeatherClass::rain) {
+      auto& e = rain_error[frame.rain_mm_h];
+      e.first += std::fabs(static_cast<double>(decision.rain_rate_q8) / 256.0 - frame.rain_mm_h);
+      ++e.second;
+    }
+    if (reference != nullptr) {
+      result.agreement += predict(*reference, frame.features) == decision.cls ? 1U : 0U;
+      const std::array<double, kClassCount> m = margins(*reference, frame.features);
+      for (std::size_t c = 0; c < kClassCount; ++c) {
+        const auto ref = static_cast<std::int64_t>(std::llround(std::ldexp(m[c], kScoreFracBits)));
+        const std::int64_t diff = decision.score[c] > ref ? decision.score[c] - ref : ref - decision.score[c];
+        result.max_score_error_q32 = std::max(result.max_score_error_q32, diff);
+      }
+    }
+  }
+  result.ece = expected_calibration_error(confidence, correct);
+  for (const auto& [level, e] : mor_error) {
+    result.mor_mae.emplace_back(level, e.first / static_cast<double>(e.second));
+  }
+  for (const auto& [level, e] : rain_error) {
+    result.rain_mae.emplace_back(level, e.first / static_cast<double>(e.second));
   }
   return result;
 }

@@ -54,7 +54,8 @@ bool read_frames(const std::string& path, std::vector<Frame>* frames, std::strin
     return -1L;
   };
   const long source = column("source"), split = column("split"), condition = column("condition"),
-             complete = column("complete"), mask = column("valid_mask");
+             complete = column("complete"), mask = column("valid_mask"),
+             mor = column("mor_m"), rain = column("rain_mm_h");
   std::array<long, kFeatureCount> feature{};
   bool ok = source >= 0 && split >= 0 && condition >= 0 && complete >= 0 && mask >= 0;
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
@@ -85,6 +86,8 @@ bool read_frames(const std::string& path, std::vector<Frame>* frames, std::strin
       *error = path + ": line " + std::to_string(row) + ": unknown condition " + cell(condition);
       return false;
     }
+    frame.mor_m = mor >= 0 ? std::strtod(cell(mor).c_str(), nullptr) : 0.0;
+    frame.rain_mm_h = rain >= 0 ? std::strtod(cell(rain).c_str(), nullptr) : 0.0;
     frame.features.valid_mask = static_cast<std::uint16_t>(std::strtoul(cell(mask).c_str(), nullptr, 10));
     for (std::size_t f = 0; f < kFeatureCount; ++f) {
       frame.features.value[f] = std::strtod(cell(feature[f]).c_str(), nullptr);

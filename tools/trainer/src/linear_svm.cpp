@@ -11,10 +11,6 @@ namespace {
 
 void quiet(const char* /*text*/) {}
 
-double z_value(const FloatModel& model, const FeatureVector& x, std::size_t f) {
-  return x.valid(static_cast<Feature>(f)) ? (x.value[f] - model.mean[f]) * model.inv_std[f] : 0.0;
-}
-
 void standardisation(const std::vector<Frame>& frames, FloatModel* model) {
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
     double sum = 0.0, max_abs = 0.0;
@@ -42,6 +38,16 @@ void standardisation(const std::vector<Frame>& frames, FloatModel* model) {
 }
 
 }  // namespace
+
+double z_value(const FloatModel& model, const FeatureVector& x, std::size_t f) {
+  return x.valid(static_cast<Feature>(f)) ? (x.value[f] - model.mean[f]) * model.inv_std[f] : 0.0;
+}
+
+FloatModel standardisation_of(const std::vector<Frame>& frames) {
+  FloatModel model;
+  standardisation(frames, &model);
+  return model;
+}
 
 FloatModel fit(const std::vector<Frame>& frames, double cost) {
   FloatModel model;
@@ -142,8 +148,14 @@ TrainResult train_model(const std::vector<Frame>& frames) {
   TrainResult result;
   const std::vector<Fold> folds = source_folds(frames);
   double best = -1.0;
+  // Out-of-fold margins of the chosen C: the calibration is fitted on frames of sources
+  // the fold's model has not seen, like the test frames.
+  std::vector<std::array<double, kClassCount>> best_margins;
+  std::vector<WeatherClass> best_truth;
   for (const double cost : kCostGrid) {
     Confusion pooled;
+    std::vector<std::array<double, kClassCount>> oof;
+    std::vector<WeatherClass> truth;
     for (const Fold& fold : folds) {
       if (fold.train.empty()) {
         continue;
@@ -155,15 +167,21 @@ TrainResult train_model(const std::vector<Frame>& frames) {
       const FloatModel m = fit(subset, cost);
       for (const std::size_t i : fold.validation) {
         pooled.add(frames[i].cls, predict(m, frames[i].features));
+        oof.push_back(margins(m, frames[i].features));
+        truth.push_back(frames[i].cls);
       }
     }
     result.cv.push_back(CvScore{cost, pooled.mean_iou()});
     if (pooled.mean_iou() > best) {
       best = pooled.mean_iou();
       result.cost = cost;
+      best_margins = std::move(oof);
+      best_truth = std::move(truth);
     }
   }
   result.float_model = fit(frames, result.cost);
+  result.float_model.temperature = fit_temperature(best_margins, best_truth);
+  fit_regression(frames, &result.float_model);
   result.device = to_device(result.float_model, &result.clipped);
   return result;
 }

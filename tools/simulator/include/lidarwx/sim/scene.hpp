@@ -30,11 +30,17 @@ enum class ScenarioType : std::uint8_t {
   approaching_car,
   leaving_car,
   crossing_pedestrian,
+  /// Clear-weather clutter the classifier must not call fog or rain (docs/scenes.md):
+  /// a sensor on a bench or stand in a hall, with furniture and people close by.
+  indoor_hall,
+  /// A road seen from a roof mount whose roof, rack and light bar return within 1-2 m.
+  roof_mount,
 };
 
-inline constexpr std::array<ScenarioType, 6> kScenarioTypes = {
+inline constexpr std::array<ScenarioType, 8> kScenarioTypes = {
     ScenarioType::empty_road,      ScenarioType::traffic_jam, ScenarioType::inner_city,
-    ScenarioType::approaching_car, ScenarioType::leaving_car, ScenarioType::crossing_pedestrian};
+    ScenarioType::approaching_car, ScenarioType::leaving_car, ScenarioType::crossing_pedestrian,
+    ScenarioType::indoor_hall,     ScenarioType::roof_mount};
 
 const char* to_string(ScenarioType type);
 /// False (and *type untouched) for an unknown name.
@@ -126,6 +132,8 @@ struct ScenarioInfo {
   bool ego_lane_object = false;
   double ego_lane_from_s = 0.0;
   double ego_lane_until_s = 0.0;
+  /// Sensor height above the ground the scenario was built for (SceneSource uses it).
+  double mount_height_m = 1.8;
 };
 
 /// A ray's echoes, nearest first. Kept below kMaxEchoesPerFiring so the weather model can

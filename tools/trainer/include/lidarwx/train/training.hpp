@@ -23,6 +23,8 @@ struct Frame {
   std::string source;
   std::string split;  ///< "train" or "test"
   WeatherClass cls = WeatherClass::clear;
+  double mor_m = 0.0;      ///< fog frames: the simulated meteorological optical range
+  double rain_mm_h = 0.0;  ///< rain frames: the simulated rain rate
   FeatureVector features{};
 };
 
@@ -38,8 +40,15 @@ struct FloatModel {
   std::array<double, kFeatureCount> max_abs{};  ///< training range, for the exponents
   std::array<std::array<double, kFeatureCount>, kClassCount> weight{};
   std::array<double, kClassCount> bias{};
+  double temperature = 1.0;  ///< softmax(margin / T), fitted on out-of-fold margins
+  /// Regression heads on the same z (weights, then the bias last); empty when not fitted.
+  std::array<double, kFeatureCount + 1> log2_mor{};
+  std::array<double, kFeatureCount + 1> rain_rate{};
+  bool has_regression = false;
 };
 
+/// Only the standardisation of `frames` (mean, 1/std, range): weights zero.
+FloatModel standardisation_of(const std::vector<Frame>& frames);
 /// Standardisation from `frames`, then liblinear with cost C. frames must not be empty.
 FloatModel fit(const std::vector<Frame>& frames, double cost);
 std::array<double, kClassCount> margins(const FloatModel& model, const FeatureVector& x);
@@ -64,7 +73,40 @@ struct Fold {
 };
 std::vector<Fold> source_folds(const std::vector<Frame>& frames);
 
-inline constexpr std::array<double, 5> kCostGrid = {0.01, 0.1, 1.0, 10.0, 100.0};
+inline constexpr std::array<double, 7> kCostGrid = {0.01, 0.1, 1.0, 10.0, 100.0, 1000.0, 10000.0};
+
+/// Standardised feature f of x (0 for an invalid feature: it takes the mean).
+double z_value(const FloatModel& model, const FeatureVector& x, std::size_t f);
+/// Calibrated class probabilities softmax(margins / T).
+std::array<double, kClassCount> probabilities(const FloatModel& model, const FeatureVector& x);
+
+/// Temperature minimising the negative log-likelihood of softmax(margin / T) of the true
+/// class (golden-section search on log T in [1/64, 64]).
+double fit_temperature(const std::vector<std::array<double, kClassCount>>& margins,
+                       const std::vector<WeatherClass>& truth);
+
+/// Ridge least squares of log2(MOR) over the fog frames and of the rain rate over the rain
+/// frames, on the model's standardised features (model->has_regression set when both fit).
+void fit_regression(const std::vector<Frame>& frames, FloatModel* model);
+
+/// Expected calibration error: |accuracy - confidence| weighted over `bins` equal-width
+/// confidence bins.
+double expected_calibration_error(const std::vector<double>& confidence,
+                                  const std::vector<bool>& correct, std::size_t bins = 10);
+
+/// The paper's kNN baseline (k nearest training frames in standardised feature space,
+/// Euclidean, majority vote, ties to the nearest neighbour's class).
+class KnnClassifier {
+ public:
+  KnnClassifier(const std::vector<Frame>& training, std::size_t k);
+  WeatherClass predict(const FeatureVector& x) const;
+
+ private:
+  FloatModel scaling_;
+  std::vector<std::array<double, kFeatureCount>> z_;
+  std::vector<WeatherClass> cls_;
+  std::size_t k_;
+};
 
 struct CvScore {
   double cost = 0.0;
@@ -96,6 +138,13 @@ bool read_model_file(const std::string& path, const ModelIdentity& expected,
 
 struct EvalResult {
   Confusion device;            ///< quantize_features + classify
+  double ece = 0.0;            ///< of the device confidence (10 bins)
+  /// Mean absolute error of the device estimates per condition level: fog frames by MOR
+  /// (estimate in m, when the frame was called fog) and rain frames by rate (mm/h, when
+  /// called rain). key = the simulated MOR or rate.
+  std::vector<std::pair<double, double>> mor_mae;   ///< (MOR, MAE m), ascending
+  std::vector<std::pair<double, double>> rain_mae;  ///< (rate, MAE mm/h), ascending
+  std::int64_t max_score_error_q32 = 0;  ///< |device margin - double margin| max, Q32.32
   std::size_t agreement = 0;   ///< frames where the float reference decides the same
   std::size_t frames = 0;
   std::uint32_t clipped = 0;   ///< feature saturations in quantize_features
@@ -103,6 +152,10 @@ struct EvalResult {
 /// Device-path evaluation; `reference` (may be null) gives the float agreement.
 EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& frames,
                     const FloatModel* reference);
+
+/// The confusion matrix as a PNG with `title` on top. False with *error on failure.
+bool write_confusion_png(const std::string& path, const Confusion& confusion,
+                         const std::string& title, std::string* error);
 
 /// Float model equivalent to a device model (for the agreement check of a model file).
 FloatModel to_float(const LinearWeatherModel& model);
