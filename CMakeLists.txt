@@ -26,6 +26,7 @@ endif()
 # ---- device library: no heap, no exceptions, no RTTI, no clock ---------------------------
 add_library(lidarwx_device STATIC
   lib/crc32.cpp
+  lib/e2e_profile1.cpp
   lib/features.cpp
   lib/names.cpp
   lib/roi.cpp

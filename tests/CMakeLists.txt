@@ -70,6 +70,10 @@ if(LIDARWX_TRAIN_TEST_SOURCES AND TARGET lidarwx_train)
   target_link_libraries(lidarwx_train_tests PRIVATE lidarwx_train)
 endif()
 
+# CAN output: E2E protection, weather status tracking, frames, the cyclic task.
+lidarwx_test(lidarwx_can_tests
+  test_e2e_profile1.cpp)
+
 # Counts heap allocations by replacing operator new and malloc: no sanitizers here.
 lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
 
