@@ -35,7 +35,9 @@ add_library(lidarwx_device STATIC
   lib/sensor_pipeline.cpp
   lib/vlp16_decoder.cpp
   lib/vlp16_encoder.cpp
+  lib/weather_hysteresis.cpp
   lib/weather_model.cpp
+  lib/weather_status.cpp
 )
 add_library(lidarwx::device ALIAS lidarwx_device)
 set_target_properties(lidarwx_device PROPERTIES OUTPUT_NAME lidarwx EXPORT_NAME device)

@@ -1,0 +1,148 @@
+// The weather status a vehicle receives, and the tracker that derives it from the frames of
+// one sensor: the hysteresis on the class (weather_hysteresis.hpp), smoothed confidence,
+// MOR and rain rate (exponential_smoother.hpp), and the system state machine below.
+//
+// System states, in priority order (the first that applies is reported):
+//
+//   FAULT           set_fault(true) by the owner (e.g. configuration rejected, internal
+//                   error). Left only with set_fault(false).
+//   MODEL_MISMATCH  no usable model: none loaded, rejected by its identity check, or the
+//                   stream's sensor or return mode differs from the model's
+//                   (set_model_available(false)). Frames are not classified.
+//   SENSOR_TIMEOUT  no data packet for sensor_timeout_us: now - last packet receive time
+//                   >= sensor_timeout_us (from the first update() when no packet came yet).
+//                   Stays until a complete frame arrives after the packets resume.
+//   INIT            no complete frame yet since configure().
+//   DEGRADED_INPUT  in the last quality_window_frames frames, at least
+//                   degraded_incomplete_frames were incomplete, or the packet loss
+//                   (missing / (received + missing)) exceeded degraded_loss_permille.
+//                   Frames are still classified; only complete frames are evidence.
+//   VALID           otherwise.
+//
+//          configure()                       complete frame
+//   [INIT] ----------------------------------------------> [VALID] <--> [DEGRADED_INPUT]
+//     |  no packet for the timeout                          |  ^          window quality
+//     v                                                     v  | complete frame after resume
+//   [SENSOR_TIMEOUT] <--------------------------------------+--+
+//   MODEL_MISMATCH and FAULT override all of them while their condition holds.
+//
+// `valid` is true in VALID and DEGRADED_INPUT: the weather fields then come from at least
+// one complete frame. In DEGRADED_INPUT they may be held from older frames.
+//
+// Weather fields. The class starts as clear and follows the hysteresis. The confidence is
+// the smoothed calibrated probability of the reported class over the frames of evidence
+// (restarted at every class change). MOR (fog) and rain rate (rain) are smoothed over the
+// frames classified as that class with a regression head, restarted when the reported
+// class changes to it, and reported only while it is the reported class, the status is
+// valid and the model has the head.
+//
+// No heap, no floating point, no clock: times are the caller's MonotonicUs. O(window) per
+// frame, O(1) per packet and per update().
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "lidarwx/cyclic_io.hpp"
+#include "lidarwx/exponential_smoother.hpp"
+#include "lidarwx/sensor_pipeline.hpp"
+#include "lidarwx/status.hpp"
+#include "lidarwx/weather_hysteresis.hpp"
+#include "lidarwx/weather_model.hpp"
+
+namespace lidarwx {
+
+enum class SystemState : std::uint8_t {
+  init = 0,
+  valid = 1,
+  degraded_input = 2,
+  sensor_timeout = 3,
+  model_mismatch = 4,
+  fault = 5,
+};
+const char* to_string(SystemState state);
+
+inline constexpr std::uint8_t kMaxQualityWindowFrames = 16;
+
+struct StatusTrackerConfig {
+  HysteresisConfig hysteresis{};
+  std::uint8_t smoothing_shift = 2;           ///< alpha = 2^-shift; 0..kMaxSmoothingShift
+  MonotonicUs sensor_timeout_us = 500000;     ///< 5 revolutions at 600 rpm; > 0
+  std::uint8_t quality_window_frames = 8;     ///< 1..kMaxQualityWindowFrames
+  std::uint8_t degraded_incomplete_frames = 2;  ///< 1..quality_window_frames
+  std::uint16_t degraded_loss_permille = 50;  ///< 0..999
+};
+
+/// invalid_argument when a field is out of its documented range.
+Status validate(const StatusTrackerConfig& config);
+
+struct WeatherStatus {
+  SystemState state = SystemState::init;
+  bool valid = false;                      ///< state is valid or degraded_input
+  WeatherClass weather = WeatherClass::clear;
+  std::uint16_t confidence_q16 = 0;        ///< smoothed probability of `weather`, Q0.16
+  bool mor_available = false;              ///< valid, fog, and the model has a MOR head
+  std::int32_t mor_m = 0;                  ///< smoothed MOR; 0 when not available
+  bool rain_rate_available = false;        ///< valid, rain, and the model has a rain head
+  std::uint16_t rain_rate_q8 = 0;          ///< smoothed mm/h in Q8.8; 0 when not available
+  std::uint16_t loss_permille = 0;         ///< packet loss over the quality window
+  std::uint8_t incomplete_in_window = 0;   ///< incomplete frames in the quality window
+  std::uint32_t evidence_frames = 0;       ///< complete classified frames, saturating
+};
+
+class StatusTracker {
+ public:
+  /// invalid_argument leaves the tracker as it was. Otherwise restarts in INIT.
+  Status configure(const StatusTrackerConfig& config);
+
+  /// Whether frames can be classified, and which regression heads the model has
+  /// (kHeadLog2Mor | kHeadRainRate): MOR and rain rate are reported only with their head.
+  void set_model(bool available, std::uint8_t regression_heads);
+  void set_fault(bool fault);
+
+  /// A data packet arrived at receive_time_us.
+  void note_packet(MonotonicUs receive_time_us);
+
+  /// A frame closed by the pipeline, with its classification (null: not classified).
+  /// Complete frames with a decision are evidence; every frame enters the quality window
+  /// (except the first, partial revolution of the stream and frames while timed out).
+  void note_frame(const FrameInfo& info, const WeatherDecision* decision);
+
+  /// Re-evaluates the time-out and the state at `now`. Call once per cycle.
+  void update(MonotonicUs now);
+
+  const WeatherStatus& status() const { return status_; }
+  const WeatherHysteresis& hysteresis() const { return hysteresis_; }
+
+ private:
+  struct WindowEntry {
+    std::uint16_t packets = 0;
+    std::uint16_t missing = 0;
+    bool complete = false;
+  };
+  void add_evidence(const WeatherDecision& decision);
+  void refresh_window_summary();
+  void refresh_weather_fields();
+  void refresh_state();
+
+  StatusTrackerConfig config_{};
+  WeatherHysteresis hysteresis_{};
+  ExponentialSmoother confidence_{};
+  ExponentialSmoother mor_{};
+  ExponentialSmoother rain_rate_{};
+  std::array<WindowEntry, kMaxQualityWindowFrames> window_{};
+  std::uint8_t window_next_ = 0;
+  std::uint8_t window_used_ = 0;
+  bool started_ = false;
+  bool have_packet_ = false;
+  MonotonicUs last_packet_us_ = 0;
+  bool timed_out_ = false;
+  bool recovering_ = false;
+  bool have_evidence_ = false;
+  bool model_available_ = true;
+  std::uint8_t regression_heads_ = 0;
+  bool fault_ = false;
+  WeatherStatus status_{};
+};
+
+}  // namespace lidarwx

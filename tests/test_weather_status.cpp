@@ -1,0 +1,313 @@
+// Hysteresis on the weather class (latency exactly as documented in weather_hysteresis.hpp),
+// smoothing, and the system state machine of weather_status.hpp.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "lidarwx/exponential_smoother.hpp"
+#include "lidarwx/weather_hysteresis.hpp"
+#include "lidarwx/weather_status.hpp"
+
+namespace lidarwx {
+namespace {
+
+constexpr WeatherClass C = WeatherClass::clear;
+constexpr WeatherClass R = WeatherClass::rain;
+constexpr WeatherClass F = WeatherClass::fog;
+constexpr std::uint16_t kSure = 60000;
+
+// Index (1-based) of the frame at which the reported class first changed, 0 if never.
+int frame_of_change(WeatherHysteresis& h, const std::vector<WeatherClass>& frames,
+                    std::uint16_t confidence = kSure) {
+  const WeatherClass start = h.reported();
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const bool changed = h.add_frame(frames[i], confidence);
+    EXPECT_EQ(changed, h.reported() != start) << "frame " << i + 1;
+    if (changed) return static_cast<int>(i + 1);
+  }
+  return 0;
+}
+
+std::vector<WeatherClass> repeat(WeatherClass c, int n) { return std::vector<WeatherClass>(n, c); }
+
+HysteresisConfig config(int enter, int leave, int sw) {
+  HysteresisConfig c;
+  c.enter_frames = static_cast<std::uint8_t>(enter);
+  c.leave_frames = static_cast<std::uint8_t>(leave);
+  c.switch_frames = static_cast<std::uint8_t>(sw);
+  return c;
+}
+
+TEST(WeatherHysteresis, EntersAfterExactlyEnterFramesAndLeavesAfterExactlyLeaveFrames) {
+  for (const HysteresisConfig cfg : {config(3, 30, 10), config(1, 5, 2), config(7, 100, 12)}) {
+    WeatherHysteresis h;
+    h.reset(cfg);
+    EXPECT_EQ(frame_of_change(h, repeat(C, 50)), 0);
+    EXPECT_EQ(frame_of_change(h, repeat(F, 300)), cfg.enter_frames);
+    EXPECT_EQ(h.reported(), F);
+    EXPECT_EQ(frame_of_change(h, repeat(R, 300)), cfg.switch_frames);
+    EXPECT_EQ(h.reported(), R);
+    EXPECT_EQ(frame_of_change(h, repeat(C, 300)), cfg.leave_frames);
+    EXPECT_EQ(h.reported(), C);
+    EXPECT_EQ(frame_of_change(h, repeat(R, 300)), cfg.enter_frames);
+    EXPECT_EQ(frame_of_change(h, repeat(F, 300)), cfg.switch_frames);
+    EXPECT_EQ(frame_of_change(h, repeat(C, 300)), cfg.leave_frames);
+  }
+  EXPECT_EQ(hysteresis_threshold(config(3, 30, 10), C, F), 3);
+  EXPECT_EQ(hysteresis_threshold(config(3, 30, 10), R, C), 30);
+  EXPECT_EQ(hysteresis_threshold(config(3, 30, 10), F, R), 10);
+  EXPECT_EQ(hysteresis_threshold(config(3, 30, 10), F, F), 0);
+}
+
+TEST(WeatherHysteresis, IsolatedOutliersAndShortBurstsNeverChangeTheClass) {
+  const HysteresisConfig cfg = config(3, 30, 10);
+  WeatherHysteresis h;
+  h.reset(cfg);
+  std::vector<WeatherClass> alternating;
+  for (int i = 0; i < 200; ++i) alternating.push_back(i % 2 == 0 ? F : C);
+  EXPECT_EQ(frame_of_change(h, alternating), 0);
+  std::vector<WeatherClass> bursts;  // enter_frames - 1 fog, then enough clear to decay
+  for (int i = 0; i < 50; ++i) {
+    for (int k = 0; k < cfg.enter_frames - 1; ++k) bursts.push_back(i % 2 ? F : R);
+    for (int k = 0; k < cfg.enter_frames - 1; ++k) bursts.push_back(C);
+  }
+  EXPECT_EQ(frame_of_change(h, bursts), 0);
+  EXPECT_EQ(h.reported(), C);
+  // In fog, single clear or rain frames do not leave it.
+  h.reset(cfg, F);
+  std::vector<WeatherClass> in_fog;
+  for (int i = 0; i < 300; ++i) in_fog.push_back(i % 2 == 0 ? (i % 4 == 0 ? C : R) : F);
+  EXPECT_EQ(frame_of_change(h, in_fog), 0);
+}
+
+TEST(WeatherHysteresis, EachNonSupportingFrameDelaysTheChangeByTwoFrames) {
+  const HysteresisConfig cfg = config(4, 30, 10);
+  for (int k = 0; k <= 3; ++k) {
+    WeatherHysteresis h;
+    h.reset(cfg);
+    std::vector<WeatherClass> frames = {F};
+    for (int i = 0; i < k; ++i) {
+      frames.push_back(C);  // an outlier of the old class after the first fog frame
+      frames.push_back(F);
+    }
+    for (int i = 0; i < 20; ++i) frames.push_back(F);
+    EXPECT_EQ(frame_of_change(h, frames), cfg.enter_frames + 2 * k) << k << " outliers";
+  }
+}
+
+TEST(WeatherHysteresis, LowConfidenceFramesAreNoEvidence) {
+  const HysteresisConfig cfg = config(3, 30, 10);
+  WeatherHysteresis h;
+  h.reset(cfg);
+  EXPECT_EQ(frame_of_change(h, repeat(F, 100), static_cast<std::uint16_t>(cfg.min_confidence_q16 - 1)), 0);
+  EXPECT_EQ(frame_of_change(h, repeat(F, 100), cfg.min_confidence_q16), cfg.enter_frames);
+}
+
+TEST(ExponentialSmoother, StepResponseFollowsTheGeometricLaw) {
+  for (int shift_value : {0, 1, 2, 4}) {
+    const auto shift = static_cast<std::uint8_t>(shift_value);
+    ExponentialSmoother s;
+    EXPECT_FALSE(s.has_value());
+    s.add(1000, shift);
+    EXPECT_EQ(s.value(), 1000);
+    for (int n = 1; n <= 20; ++n) {
+      s.add(5000, shift);
+      const double expected = 5000.0 - 4000.0 * std::pow(1.0 - std::ldexp(1.0, -shift), n);
+      EXPECT_NEAR(s.value(), expected, 2.0) << "shift " << int(shift) << " n " << n;
+    }
+  }
+}
+
+// ---- the status tracker ------------------------------------------------------------------
+
+FrameInfo frame(std::uint32_t index, bool complete, std::uint32_t missing = 0) {
+  FrameInfo f;
+  f.index = index;
+  f.begun_at_cut = true;
+  f.ended_at_cut = true;
+  f.packets = 75;
+  f.missing_packets = missing;
+  f.complete = complete;
+  return f;
+}
+
+WeatherDecision decision(WeatherClass cls, std::uint16_t p = kSure, std::int32_t mor = 0,
+                         std::uint16_t rain_q8 = 0) {
+  WeatherDecision d;
+  d.cls = cls;
+  d.confidence_q16 = p;
+  d.probability_q16 = {static_cast<std::uint16_t>((65536 - p) / 2),
+                       static_cast<std::uint16_t>((65536 - p) / 2),
+                       static_cast<std::uint16_t>((65536 - p) / 2)};
+  d.probability_q16[static_cast<std::size_t>(cls)] = p;
+  d.mor_m = mor;
+  d.rain_rate_q8 = rain_q8;
+  return d;
+}
+
+class Tracker : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    tracker.set_model(true, kHeadLog2Mor | kHeadRainRate);
+    ASSERT_EQ(tracker.configure(cfg), Status::ok);
+  }
+  // One frame per 100 ms with packets, then update().
+  void run(int frames, WeatherClass cls, bool complete = true, std::uint32_t missing = 0,
+           std::int32_t mor = 0, std::uint16_t rain = 0) {
+    for (int i = 0; i < frames; ++i) {
+      now += 100000;
+      tracker.note_packet(now);
+      const WeatherDecision d = decision(cls, kSure, mor, rain);
+      tracker.note_frame(frame(next_index++, complete, missing), &d);
+      tracker.update(now);
+    }
+  }
+  StatusTrackerConfig cfg{};
+  StatusTracker tracker;
+  MonotonicUs now = 1000000;
+  std::uint32_t next_index = 1;
+};
+
+TEST_F(Tracker, InitUntilTheFirstCompleteFrameThenValid) {
+  tracker.update(now);
+  EXPECT_EQ(tracker.status().state, SystemState::init);
+  EXPECT_FALSE(tracker.status().valid);
+  FrameInfo startup = frame(0, false);
+  startup.begun_at_cut = false;
+  tracker.note_frame(startup, nullptr);
+  run(3, C, /*complete=*/false);
+  EXPECT_EQ(tracker.status().state, SystemState::init);
+  run(1, C);
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);  // 3 incomplete in window
+  run(cfg.quality_window_frames, C);
+  EXPECT_EQ(tracker.status().state, SystemState::valid);
+  EXPECT_TRUE(tracker.status().valid);
+  EXPECT_EQ(tracker.status().weather, C);
+  EXPECT_EQ(tracker.status().confidence_q16, kSure);
+  EXPECT_EQ(tracker.status().evidence_frames, 1U + cfg.quality_window_frames);
+}
+
+TEST_F(Tracker, WeatherFollowsTheHysteresisOnlyWithCompleteFrames) {
+  run(10, C);
+  run(cfg.hysteresis.enter_frames * 5, F, /*complete=*/false, 3);
+  EXPECT_EQ(tracker.status().weather, C);  // incomplete frames are no evidence
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);
+  run(cfg.hysteresis.enter_frames - 1, F, true, 0, 80);
+  EXPECT_EQ(tracker.status().weather, C);
+  EXPECT_FALSE(tracker.status().mor_available);
+  run(1, F, true, 0, 80);
+  EXPECT_EQ(tracker.status().weather, F);
+  EXPECT_TRUE(tracker.status().mor_available);
+  EXPECT_EQ(tracker.status().mor_m, 80);  // restarted at the change: the entering frame
+  run(1, F, true, 0, 40);
+  EXPECT_EQ(tracker.status().mor_m, 70);  // 80 + (40 - 80) / 4
+  EXPECT_FALSE(tracker.status().rain_rate_available);
+  run(cfg.hysteresis.switch_frames, R, true, 0, 0, 5 * 256);
+  EXPECT_EQ(tracker.status().weather, R);
+  EXPECT_FALSE(tracker.status().mor_available);
+  EXPECT_EQ(tracker.status().mor_m, 0);
+  EXPECT_TRUE(tracker.status().rain_rate_available);
+  EXPECT_EQ(tracker.status().rain_rate_q8, 5 * 256);
+  run(cfg.hysteresis.leave_frames - 1, C);
+  EXPECT_EQ(tracker.status().weather, R);
+  run(1, C);
+  EXPECT_EQ(tracker.status().weather, C);
+  EXPECT_FALSE(tracker.status().rain_rate_available);
+}
+
+TEST_F(Tracker, RegressionOutputsNeedTheirHead) {
+  tracker.set_model(true, 0);
+  run(10, F, true, 0, 80);
+  EXPECT_EQ(tracker.status().weather, F);
+  EXPECT_FALSE(tracker.status().mor_available);
+  EXPECT_EQ(tracker.status().mor_m, 0);
+}
+
+TEST_F(Tracker, ConfidenceIsTheSmoothedProbabilityOfTheReportedClass) {
+  run(10, C);
+  EXPECT_EQ(tracker.status().confidence_q16, kSure);
+  // A fog frame: the probability of clear is (65536 - kSure) / 2.
+  run(1, F);
+  const double expected = kSure + ((65536 - kSure) / 2 - kSure) / 4.0;
+  EXPECT_NEAR(tracker.status().confidence_q16, expected, 1.0);
+}
+
+TEST_F(Tracker, SensorTimeoutExactlyAfterTheConfiguredTimeAndRecoveryNeedsACompleteFrame) {
+  run(10, C);
+  const MonotonicUs last_packet = now;
+  tracker.update(last_packet + cfg.sensor_timeout_us - 1);
+  EXPECT_EQ(tracker.status().state, SystemState::valid);
+  tracker.update(last_packet + cfg.sensor_timeout_us);
+  EXPECT_EQ(tracker.status().state, SystemState::sensor_timeout);
+  EXPECT_FALSE(tracker.status().valid);
+  now = last_packet + 2 * cfg.sensor_timeout_us;
+  // Packets again, first frame spans the outage (incomplete): still timed out.
+  run(1, C, false, 400);
+  EXPECT_EQ(tracker.status().state, SystemState::sensor_timeout);
+  run(1, C);
+  EXPECT_EQ(tracker.status().state, SystemState::valid);  // the outage frame is not in the window
+  EXPECT_EQ(tracker.status().loss_permille, 0);
+}
+
+TEST_F(Tracker, TimeoutWithoutAnyPacketRunsFromTheFirstUpdate) {
+  tracker.update(5000);
+  tracker.update(5000 + cfg.sensor_timeout_us - 1);
+  EXPECT_EQ(tracker.status().state, SystemState::init);
+  tracker.update(5000 + cfg.sensor_timeout_us);
+  EXPECT_EQ(tracker.status().state, SystemState::sensor_timeout);
+}
+
+TEST_F(Tracker, PacketLossAboveTheThresholdIsDegradedInput) {
+  run(10, C);
+  // One frame with loss just above the threshold over the window (8 x 75 received).
+  const std::uint32_t received = 75U * cfg.quality_window_frames;
+  std::uint32_t missing = 1;
+  while (missing * 1000U / (received + missing) <= cfg.degraded_loss_permille) ++missing;
+  run(1, C, false, missing);
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);
+  EXPECT_TRUE(tracker.status().valid);
+  EXPECT_EQ(tracker.status().loss_permille, missing * 1000U / (received + missing));
+  run(cfg.quality_window_frames - 1, C);
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);  // still in the window
+  run(1, C);
+  EXPECT_EQ(tracker.status().state, SystemState::valid);
+}
+
+TEST_F(Tracker, FaultAndModelMismatchOverrideEverything) {
+  run(10, C);
+  tracker.set_model(false, 0);
+  EXPECT_EQ(tracker.status().state, SystemState::model_mismatch);
+  EXPECT_FALSE(tracker.status().valid);
+  tracker.set_fault(true);
+  EXPECT_EQ(tracker.status().state, SystemState::fault);
+  tracker.update(now + 10 * cfg.sensor_timeout_us);
+  EXPECT_EQ(tracker.status().state, SystemState::fault);
+  tracker.set_fault(false);
+  EXPECT_EQ(tracker.status().state, SystemState::model_mismatch);
+  tracker.set_model(true, 0);
+  EXPECT_EQ(tracker.status().state, SystemState::sensor_timeout);
+}
+
+TEST(TrackerConfig, OutOfRangeValuesAreRefused) {
+  StatusTracker t;
+  StatusTrackerConfig c;
+  EXPECT_EQ(validate(c), Status::ok);
+  c.quality_window_frames = kMaxQualityWindowFrames + 1;
+  EXPECT_EQ(t.configure(c), Status::invalid_argument);
+  c = {};
+  c.degraded_incomplete_frames = c.quality_window_frames + 1;
+  EXPECT_EQ(validate(c), Status::invalid_argument);
+  c = {};
+  c.hysteresis.leave_frames = 0;
+  EXPECT_EQ(validate(c), Status::invalid_argument);
+  c = {};
+  c.sensor_timeout_us = 0;
+  EXPECT_EQ(validate(c), Status::invalid_argument);
+  c = {};
+  c.smoothing_shift = kMaxSmoothingShift + 1;
+  EXPECT_EQ(validate(c), Status::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lidarwx
