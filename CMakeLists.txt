@@ -25,6 +25,7 @@ endif()
 
 # ---- device library: no heap, no exceptions, no RTTI, no clock ---------------------------
 add_library(lidarwx_device STATIC
+  lib/can_messages.cpp
   lib/crc32.cpp
   lib/e2e_profile1.cpp
   lib/features.cpp

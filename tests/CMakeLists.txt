@@ -73,7 +73,8 @@ endif()
 # CAN output: E2E protection, weather status tracking, frames, the cyclic task.
 lidarwx_test(lidarwx_can_tests
   test_e2e_profile1.cpp
-  test_weather_status.cpp)
+  test_weather_status.cpp
+  test_can_messages.cpp)
 
 # Counts heap allocations by replacing operator new and malloc: no sanitizers here.
 lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)

@@ -1,0 +1,142 @@
+// The two CAN messages of lidarwx: the E2E-protected weather status and a multiplexed
+// diagnostics message. Layout, units and value tables are the consumer contract in
+// docs/can.md and docs/lidarwx.dbc; this file is their only implementation.
+//
+// Both are classic 8-byte frames, Intel (little-endian) bit numbering: signal bit b is bit
+// (b % 8) of byte (b / 8). Both carry AUTOSAR E2E Profile 1 (e2e_profile1.hpp) in the
+// default layout: CRC in byte 0, alive counter in bits 8..11, bits 12..15 reserved (they
+// carry the Data ID nibble only in nibble mode), each message with its own Data ID.
+//
+// Status message (default 0x5A0, every 100 ms):
+//   bits  0..7   CRC
+//   bits  8..11  AliveCounter              0..14
+//   bits 16..19  WeatherClass              0 clear, 1 rain, 2 fog, 15 not available
+//   bits 20..23  SystemState               SystemState values 0..5
+//   bits 24..31  WeatherConfidence         0.5 %/bit, 0..200; 255 not available
+//   bits 32..47  VisibilityMor             1 m/bit, 0..65534 (saturated); 65535 not available
+//   bits 48..59  RainRate                  0.1 mm/h per bit, 0..4094; 4095 not available
+//   bit  60      WeatherValid              1 when the state is VALID or DEGRADED_INPUT
+// "Not available" whenever the weather is not valid (and MOR / rain rate also outside fog /
+// rain or without their regression head).
+//
+// Diagnostics message (default 0x5A1, one page per 100 ms, pages 0..4 in turn):
+//   bits 16..23 DiagPage (multiplexor); per page two 16-bit values at bits 24 and 40 and
+//   one 8-bit value at bit 56, the low bits of monotonic counters (they wrap; take
+//   differences modulo 2^16 or 2^8), see DiagPage.
+//
+// No heap, no floating point; O(1) per frame.
+#pragma once
+
+#include <cstdint>
+
+#include "lidarwx/can_frame.hpp"
+#include "lidarwx/cyclic_io.hpp"
+#include "lidarwx/e2e_profile1.hpp"
+#include "lidarwx/status.hpp"
+#include "lidarwx/weather_status.hpp"
+
+namespace lidarwx {
+
+struct CanOutputConfig {
+  std::uint32_t status_id = 0x5A0U;
+  std::uint32_t diagnostics_id = 0x5A1U;
+  bool extended_ids = false;            ///< 29-bit identifiers
+  std::uint16_t status_data_id = 0x05A0U;
+  std::uint16_t diagnostics_data_id = 0x05A1U;
+  E2eDataIdMode data_id_mode = E2eDataIdMode::both;
+  MonotonicUs status_cycle_us = 100000;       ///< > 0
+  MonotonicUs diagnostics_cycle_us = 100000;  ///< one page per cycle; > 0
+};
+
+/// invalid_argument for an identifier out of range, equal identifiers, equal Data IDs,
+/// or a cycle <= 0.
+Status validate(const CanOutputConfig& config);
+
+/// The E2E layout of each message (CRC byte 0, counter bits 8..11, 8 bytes).
+E2eProfile1Config status_e2e_config(const CanOutputConfig& config);
+E2eProfile1Config diagnostics_e2e_config(const CanOutputConfig& config);
+
+inline constexpr std::uint8_t kCanClassNotAvailable = 15;
+inline constexpr std::uint8_t kCanConfidenceNotAvailable = 255;
+inline constexpr std::uint16_t kCanMorNotAvailable = 65535;
+inline constexpr std::uint16_t kCanMorMax = 65534;
+inline constexpr std::uint16_t kCanRainRateNotAvailable = 4095;
+inline constexpr std::uint16_t kCanRainRateMax = 4094;
+
+/// Raw signal values of the status message (units in the header comment).
+struct StatusSignals {
+  std::uint8_t crc = 0;
+  std::uint8_t alive_counter = 0;
+  std::uint8_t weather_class = kCanClassNotAvailable;
+  std::uint8_t system_state = 0;
+  std::uint8_t confidence_half_percent = kCanConfidenceNotAvailable;
+  std::uint16_t mor_m = kCanMorNotAvailable;
+  std::uint16_t rain_rate_0p1_mm_h = kCanRainRateNotAvailable;
+  bool weather_valid = false;
+};
+
+/// The raw values that represent a status (crc and alive_counter left 0).
+StatusSignals status_signals(const WeatherStatus& status);
+
+/// Pages of the diagnostics message: which counters each carries (16, 16, 8 bits).
+enum class DiagPage : std::uint8_t {
+  input = 0,           ///< datagrams, missing packets, malformed datagrams
+  frames = 1,          ///< frames, incomplete frames, window packet loss in 0.5 %
+  classification = 2,  ///< frames classified, ROI points of the last frame, saturated z
+  timing = 3,          ///< deadline misses, CAN send busy, CAN send failed
+  scheduling = 4,      ///< datagram budget exhausted, frames superseded, model check
+};
+inline constexpr std::uint8_t kDiagPageCount = 5;
+
+/// What the diagnostics message reports (full-width; the frame carries the low bits).
+struct DiagnosticCounters {
+  std::uint32_t datagrams = 0;
+  std::uint32_t missing_packets = 0;
+  std::uint32_t malformed_datagrams = 0;  ///< refused by the packet check, any reason
+  std::uint32_t frames = 0;
+  std::uint32_t incomplete_frames = 0;
+  std::uint16_t loss_permille = 0;        ///< sent as loss_permille / 5 (0.5 %), rounded
+  std::uint32_t frames_classified = 0;
+  std::uint32_t roi_points = 0;           ///< ROI samples of the last frame (saturated 16 bit)
+  std::uint8_t saturated_features = 0;    ///< of the last classified frame
+  std::uint32_t deadline_misses = 0;
+  std::uint32_t can_send_busy = 0;
+  std::uint32_t can_send_failed = 0;
+  std::uint32_t datagram_budget_exhausted = 0;  ///< steps that stopped at the budget
+  std::uint32_t frames_superseded = 0;  ///< pending frames replaced by a newer one unsent
+  std::uint8_t model_check = 0;         ///< ModelCheck value of the loaded model
+};
+
+/// Packs and protects both messages; owns their alive counters and the page rotation.
+class CanMessageEncoder {
+ public:
+  /// Counters to 0, first diagnostics page 0.
+  void reset();
+  /// invalid_argument (out untouched) for an invalid config or a null pointer.
+  Status encode_status(const CanOutputConfig& config, const WeatherStatus& status,
+                       CanFrame* out);
+  /// The next page in turn.
+  Status encode_diagnostics(const CanOutputConfig& config, const DiagnosticCounters& counters,
+                            CanFrame* out);
+  /// A given page, without advancing the rotation.
+  Status encode_diagnostics_page(const CanOutputConfig& config,
+                                 const DiagnosticCounters& counters, DiagPage page,
+                                 CanFrame* out);
+
+ private:
+  E2eProfile1Sender status_sender_{};
+  E2eProfile1Sender diagnostics_sender_{};
+  std::uint8_t next_page_ = 0;
+};
+
+/// Raw signals of a status frame. False (out untouched) when the identifier, its format or
+/// the length is not the configured status message. Does not check E2E: use
+/// E2eProfile1Receiver with status_e2e_config() on frame.data first.
+bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusSignals* out);
+
+/// The page of a diagnostics frame and its three values written into the matching fields
+/// of *out (low bits only; loss_permille as sent x 5). Other fields are left as they were.
+bool unpack_diagnostics(const CanFrame& frame, const CanOutputConfig& config, DiagPage* page,
+                        DiagnosticCounters* out);
+
+}  // namespace lidarwx

@@ -1,0 +1,271 @@
+#include "lidarwx/can_messages.hpp"
+
+namespace lidarwx {
+namespace {
+
+constexpr std::uint8_t kFrameBytes = 8;
+
+// Intel bit numbering over the 8 payload bytes as one little-endian 64-bit word.
+std::uint64_t load_word(const std::array<std::uint8_t, 8>& data) {
+  std::uint64_t w = 0;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    w |= std::uint64_t{data[i]} << (8U * i);
+  }
+  return w;
+}
+
+void store_word(std::uint64_t w, std::array<std::uint8_t, 8>& data) {
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    data[i] = static_cast<std::uint8_t>(w >> (8U * i));
+  }
+}
+
+void put_bits(std::uint64_t& w, unsigned start, unsigned length, std::uint32_t value) {
+  const std::uint64_t mask = ((std::uint64_t{1} << length) - 1U) << start;
+  w = (w & ~mask) | ((std::uint64_t{value} << start) & mask);
+}
+
+std::uint32_t get_bits(std::uint64_t w, unsigned start, unsigned length) {
+  return static_cast<std::uint32_t>((w >> start) & ((std::uint64_t{1} << length) - 1U));
+}
+
+// Bit positions, shared by pack and unpack (docs/can.md).
+constexpr unsigned kCounterBit = 8;
+constexpr unsigned kClassBit = 16;
+constexpr unsigned kStateBit = 20;
+constexpr unsigned kConfidenceBit = 24;
+constexpr unsigned kMorBit = 32;
+constexpr unsigned kRainBit = 48;
+constexpr unsigned kValidBit = 60;
+constexpr unsigned kPageBit = 16;
+constexpr unsigned kFirstValueBit = 24;
+constexpr unsigned kSecondValueBit = 40;
+constexpr unsigned kThirdValueBit = 56;
+
+bool id_in_range(std::uint32_t id, bool extended) {
+  return id <= (extended ? kCanExtendedIdMask : kCanStandardIdMask);
+}
+
+bool is_message(const CanFrame& frame, std::uint32_t id, bool extended) {
+  return frame.id == id && frame.extended == extended && frame.dlc == kFrameBytes;
+}
+
+E2eProfile1Config e2e_config(std::uint16_t data_id, E2eDataIdMode mode) {
+  E2eProfile1Config c;
+  c.data_id = data_id;
+  c.data_id_mode = mode;
+  c.data_length_bytes = kFrameBytes;
+  c.crc_offset_bits = 0;
+  c.counter_offset_bits = kCounterBit;
+  c.data_id_nibble_offset_bits = 12;
+  return c;
+}
+
+std::uint16_t low16(std::uint32_t v) { return static_cast<std::uint16_t>(v & 0xFFFFU); }
+std::uint8_t low8(std::uint32_t v) { return static_cast<std::uint8_t>(v & 0xFFU); }
+
+struct PageValues {
+  std::uint16_t first = 0;
+  std::uint16_t second = 0;
+  std::uint8_t third = 0;
+};
+
+PageValues page_values(const DiagnosticCounters& c, DiagPage page) {
+  switch (page) {
+    case DiagPage::input:
+      return {low16(c.datagrams), low16(c.missing_packets), low8(c.malformed_datagrams)};
+    case DiagPage::frames: {
+      const std::uint32_t half_percent = (std::uint32_t{c.loss_permille} + 2U) / 5U;
+      return {low16(c.frames), low16(c.incomplete_frames),
+              static_cast<std::uint8_t>(half_percent > 255U ? 255U : half_percent)};
+    }
+    case DiagPage::classification:
+      return {low16(c.frames_classified),
+              static_cast<std::uint16_t>(c.roi_points > 0xFFFFU ? 0xFFFFU : c.roi_points),
+              c.saturated_features};
+    case DiagPage::timing:
+      return {low16(c.deadline_misses), low16(c.can_send_busy), low8(c.can_send_failed)};
+    case DiagPage::scheduling:
+      return {low16(c.datagram_budget_exhausted), low16(c.frames_superseded), c.model_check};
+  }
+  return {};
+}
+
+}  // namespace
+
+Status validate(const CanOutputConfig& config) {
+  if (!id_in_range(config.status_id, config.extended_ids) ||
+      !id_in_range(config.diagnostics_id, config.extended_ids) ||
+      config.status_id == config.diagnostics_id ||
+      config.status_data_id == config.diagnostics_data_id || config.status_cycle_us <= 0 ||
+      config.diagnostics_cycle_us <= 0 ||
+      validate(status_e2e_config(config)) != Status::ok) {
+    return Status::invalid_argument;
+  }
+  return Status::ok;
+}
+
+E2eProfile1Config status_e2e_config(const CanOutputConfig& config) {
+  return e2e_config(config.status_data_id, config.data_id_mode);
+}
+
+E2eProfile1Config diagnostics_e2e_config(const CanOutputConfig& config) {
+  return e2e_config(config.diagnostics_data_id, config.data_id_mode);
+}
+
+StatusSignals status_signals(const WeatherStatus& status) {
+  StatusSignals s;
+  s.system_state = static_cast<std::uint8_t>(status.state);
+  s.weather_valid = status.valid;
+  if (!status.valid) {
+    return s;  // every weather signal "not available"
+  }
+  s.weather_class = static_cast<std::uint8_t>(status.weather);
+  // Q0.16 -> 0.5 % steps: round(p * 200), at most 200.
+  s.confidence_half_percent =
+      static_cast<std::uint8_t>((std::uint32_t{status.confidence_q16} * 200U + 32768U) >> 16);
+  if (status.mor_available) {
+    s.mor_m = status.mor_m <= 0 ? std::uint16_t{0}
+              : status.mor_m > kCanMorMax ? kCanMorMax
+                                          : static_cast<std::uint16_t>(status.mor_m);
+  }
+  if (status.rain_rate_available) {
+    // Q8.8 mm/h -> 0.1 mm/h: round(q8 * 10 / 256); 65535 -> 2560, below the maximum.
+    s.rain_rate_0p1_mm_h =
+        static_cast<std::uint16_t>((std::uint32_t{status.rain_rate_q8} * 10U + 128U) >> 8);
+  }
+  return s;
+}
+
+void CanMessageEncoder::reset() {
+  status_sender_.reset();
+  diagnostics_sender_.reset();
+  next_page_ = 0;
+}
+
+Status CanMessageEncoder::encode_status(const CanOutputConfig& config,
+                                        const WeatherStatus& status, CanFrame* out) {
+  if (out == nullptr || validate(config) != Status::ok) {
+    return Status::invalid_argument;
+  }
+  const StatusSignals s = status_signals(status);
+  std::uint64_t w = 0;
+  put_bits(w, kClassBit, 4, s.weather_class);
+  put_bits(w, kStateBit, 4, s.system_state);
+  put_bits(w, kConfidenceBit, 8, s.confidence_half_percent);
+  put_bits(w, kMorBit, 16, s.mor_m);
+  put_bits(w, kRainBit, 12, s.rain_rate_0p1_mm_h);
+  put_bits(w, kValidBit, 1, s.weather_valid ? 1U : 0U);
+  CanFrame frame;
+  frame.id = config.status_id;
+  frame.extended = config.extended_ids;
+  frame.dlc = kFrameBytes;
+  store_word(w, frame.data);
+  if (status_sender_.protect(status_e2e_config(config), frame.data.data()) != Status::ok) {
+    return Status::invalid_argument;
+  }
+  *out = frame;
+  return Status::ok;
+}
+
+Status CanMessageEncoder::encode_diagnostics(const CanOutputConfig& config,
+                                             const DiagnosticCounters& counters,
+                                             CanFrame* out) {
+  const Status result =
+      encode_diagnostics_page(config, counters, static_cast<DiagPage>(next_page_), out);
+  if (result == Status::ok) {
+    next_page_ = static_cast<std::uint8_t>((next_page_ + 1U) % kDiagPageCount);
+  }
+  return result;
+}
+
+Status CanMessageEncoder::encode_diagnostics_page(const CanOutputConfig& config,
+                                                  const DiagnosticCounters& counters,
+                                                  DiagPage page, CanFrame* out) {
+  if (out == nullptr || validate(config) != Status::ok ||
+      static_cast<std::uint8_t>(page) >= kDiagPageCount) {
+    return Status::invalid_argument;
+  }
+  const PageValues v = page_values(counters, page);
+  std::uint64_t w = 0;
+  put_bits(w, kPageBit, 8, static_cast<std::uint8_t>(page));
+  put_bits(w, kFirstValueBit, 16, v.first);
+  put_bits(w, kSecondValueBit, 16, v.second);
+  put_bits(w, kThirdValueBit, 8, v.third);
+  CanFrame frame;
+  frame.id = config.diagnostics_id;
+  frame.extended = config.extended_ids;
+  frame.dlc = kFrameBytes;
+  store_word(w, frame.data);
+  if (diagnostics_sender_.protect(diagnostics_e2e_config(config), frame.data.data()) !=
+      Status::ok) {
+    return Status::invalid_argument;
+  }
+  *out = frame;
+  return Status::ok;
+}
+
+bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusSignals* out) {
+  if (out == nullptr || !is_message(frame, config.status_id, config.extended_ids)) {
+    return false;
+  }
+  const std::uint64_t w = load_word(frame.data);
+  StatusSignals s;
+  s.crc = static_cast<std::uint8_t>(get_bits(w, 0, 8));
+  s.alive_counter = static_cast<std::uint8_t>(get_bits(w, kCounterBit, 4));
+  s.weather_class = static_cast<std::uint8_t>(get_bits(w, kClassBit, 4));
+  s.system_state = static_cast<std::uint8_t>(get_bits(w, kStateBit, 4));
+  s.confidence_half_percent = static_cast<std::uint8_t>(get_bits(w, kConfidenceBit, 8));
+  s.mor_m = static_cast<std::uint16_t>(get_bits(w, kMorBit, 16));
+  s.rain_rate_0p1_mm_h = static_cast<std::uint16_t>(get_bits(w, kRainBit, 12));
+  s.weather_valid = get_bits(w, kValidBit, 1) != 0U;
+  *out = s;
+  return true;
+}
+
+bool unpack_diagnostics(const CanFrame& frame, const CanOutputConfig& config, DiagPage* page,
+                        DiagnosticCounters* out) {
+  if (page == nullptr || out == nullptr ||
+      !is_message(frame, config.diagnostics_id, config.extended_ids)) {
+    return false;
+  }
+  const std::uint64_t w = load_word(frame.data);
+  const std::uint32_t p = get_bits(w, kPageBit, 8);
+  if (p >= kDiagPageCount) {
+    return false;
+  }
+  const std::uint32_t first = get_bits(w, kFirstValueBit, 16);
+  const std::uint32_t second = get_bits(w, kSecondValueBit, 16);
+  const std::uint32_t third = get_bits(w, kThirdValueBit, 8);
+  *page = static_cast<DiagPage>(p);
+  switch (*page) {
+    case DiagPage::input:
+      out->datagrams = first;
+      out->missing_packets = second;
+      out->malformed_datagrams = third;
+      break;
+    case DiagPage::frames:
+      out->frames = first;
+      out->incomplete_frames = second;
+      out->loss_permille = static_cast<std::uint16_t>(third * 5U);
+      break;
+    case DiagPage::classification:
+      out->frames_classified = first;
+      out->roi_points = second;
+      out->saturated_features = static_cast<std::uint8_t>(third);
+      break;
+    case DiagPage::timing:
+      out->deadline_misses = first;
+      out->can_send_busy = second;
+      out->can_send_failed = third;
+      break;
+    case DiagPage::scheduling:
+      out->datagram_budget_exhausted = first;
+      out->frames_superseded = second;
+      out->model_check = static_cast<std::uint8_t>(third);
+      break;
+  }
+  return true;
+}
+
+}  // namespace lidarwx
