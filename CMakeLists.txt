@@ -27,6 +27,7 @@ endif()
 add_library(lidarwx_device STATIC
   lib/can_messages.cpp
   lib/crc32.cpp
+  lib/cyclic_task.cpp
   lib/e2e_profile1.cpp
   lib/features.cpp
   lib/names.cpp

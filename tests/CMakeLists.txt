@@ -19,6 +19,7 @@ set(LIDARWX_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 # Helpers shared by the tests: packet builders and the double-precision references.
 add_library(lidarwx_test_support STATIC
+  support/cyclic_fakes.cpp
   support/packet_builder.cpp
   support/pipeline_runner.cpp
   support/reference_decoder.cpp
@@ -74,7 +75,8 @@ endif()
 lidarwx_test(lidarwx_can_tests
   test_e2e_profile1.cpp
   test_weather_status.cpp
-  test_can_messages.cpp)
+  test_can_messages.cpp
+  test_cyclic_task.cpp)
 
 # Counts heap allocations by replacing operator new and malloc: no sanitizers here.
 lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)

@@ -1,0 +1,274 @@
+#include "lidarwx/cyclic_task.hpp"
+
+namespace lidarwx {
+namespace {
+
+void add_saturating(std::uint32_t& counter, std::uint32_t n) {
+  counter = n > UINT32_MAX - counter ? UINT32_MAX : counter + n;
+}
+
+bool same_roi(const RoiBox& a, const RoiBox& b) {
+  return a.x_min_mm == b.x_min_mm && a.x_max_mm == b.x_max_mm && a.y_min_mm == b.y_min_mm &&
+         a.y_max_mm == b.y_max_mm && a.z_min_mm == b.z_min_mm && a.z_max_mm == b.z_max_mm &&
+         a.min_range_mm == b.min_range_mm;
+}
+
+vlp16::ReturnMode forced_mode(vlp16::ReturnModeSetting setting, bool* forced) {
+  *forced = true;
+  switch (setting) {
+    case vlp16::ReturnModeSetting::strongest: return vlp16::ReturnMode::strongest;
+    case vlp16::ReturnModeSetting::last: return vlp16::ReturnMode::last;
+    case vlp16::ReturnModeSetting::dual: return vlp16::ReturnMode::dual;
+    case vlp16::ReturnModeSetting::from_packet: break;
+  }
+  *forced = false;
+  return vlp16::ReturnMode::strongest;
+}
+
+// What can be decided before any packet: the tables and the configured pipeline.
+ModelCheck check_model_against_config(const LinearWeatherModel& model,
+                                      const ModelIdentity& identity,
+                                      const PipelineConfig& pipeline) {
+  if (!tables_in_range(model)) {
+    return ModelCheck::out_of_range;
+  }
+  if (identity.feature_version != kFeatureDefinitionVersion) {
+    return ModelCheck::feature_version_mismatch;
+  }
+  if (pipeline.sensor != SensorModel::unknown && pipeline.sensor != identity.sensor) {
+    return ModelCheck::sensor_mismatch;
+  }
+  bool forced = false;
+  const vlp16::ReturnMode mode = forced_mode(pipeline.return_mode, &forced);
+  if (forced && mode != identity.return_mode) {
+    return ModelCheck::return_mode_mismatch;
+  }
+  if (!same_roi(pipeline.roi, identity.roi)) {
+    return ModelCheck::roi_mismatch;
+  }
+  if (pipeline.dual_counting != identity.dual_counting) {
+    return ModelCheck::counting_mismatch;
+  }
+  return ModelCheck::ok;
+}
+
+// Next slot strictly after `now` on the grid due + k * cycle; counts skipped slots.
+MonotonicUs next_slot(MonotonicUs due, MonotonicUs cycle, MonotonicUs now,
+                      std::uint32_t& missed) {
+  MonotonicUs next = due + cycle;
+  if (next <= now) {
+    const MonotonicUs skipped = (now - next) / cycle + 1;
+    add_saturating(missed, skipped > MonotonicUs{UINT32_MAX} ? UINT32_MAX
+                                                               : static_cast<std::uint32_t>(skipped));
+    next += skipped * cycle;
+  }
+  return next;
+}
+
+}  // namespace
+
+Status validate(const CyclicTaskConfig& config) {
+  if (validate(config.pipeline) != Status::ok || validate(config.tracker) != Status::ok ||
+      validate(config.can) != Status::ok || config.max_datagrams_per_step == 0U ||
+      config.max_datagrams_per_step > kMaxDatagramsPerStepLimit) {
+    return Status::invalid_argument;
+  }
+  return Status::ok;
+}
+
+Status CyclicTask::configure(const CyclicTaskConfig& config) {
+  return configure(config, nullptr, ModelIdentity{});
+}
+
+Status CyclicTask::configure(const CyclicTaskConfig& config, const LinearWeatherModel* model,
+                             const ModelIdentity& identity) {
+  if (validate(config) != Status::ok) {
+    return Status::invalid_argument;
+  }
+  config_ = config;
+  model_ = model;
+  identity_ = identity;
+  configured_model_check_ = model != nullptr
+                                ? check_model_against_config(*model, identity, config.pipeline)
+                                : ModelCheck::ok;
+  model_check_ = configured_model_check_;
+  if (pipeline_.configure(config.pipeline) != Status::ok ||
+      tracker_.configure(config.tracker) != Status::ok) {
+    configured_ = false;  // unreachable: both validated above
+    return Status::invalid_argument;
+  }
+  tracker_.set_fault(false);
+  const bool usable = model != nullptr && configured_model_check_ == ModelCheck::ok;
+  tracker_.set_model(usable, usable ? model->regression_heads : std::uint8_t{0});
+  encoder_.reset();
+  schedule_started_ = false;
+  status_pending_ = false;
+  diagnostics_pending_ = false;
+  last_roi_points_ = 0;
+  last_saturated_features_ = 0;
+  counters_ = TaskCounters{};
+  configured_ = true;
+  return Status::ok;
+}
+
+void CyclicTask::note_deadline_miss(std::uint32_t n) {
+  add_saturating(counters_.deadline_misses, n);
+}
+
+bool CyclicTask::model_usable_for(const FrameInfo& info) {
+  if (model_ == nullptr || configured_model_check_ != ModelCheck::ok) {
+    return false;
+  }
+  ModelCheck check = ModelCheck::ok;
+  if (info.sensor != identity_.sensor) {
+    check = ModelCheck::sensor_mismatch;
+  } else if (info.return_mode != identity_.return_mode) {
+    check = ModelCheck::return_mode_mismatch;
+  }
+  model_check_ = check;
+  const bool usable = check == ModelCheck::ok;
+  tracker_.set_model(usable, usable ? model_->regression_heads : std::uint8_t{0});
+  if (!usable) {
+    count_up(counters_.model_mismatch_frames);
+  }
+  return usable;
+}
+
+void CyclicTask::handle_frame(const FrameResult& frame, StepReport& report) {
+  count_up(counters_.frames);
+  report.frames_completed = static_cast<std::uint16_t>(report.frames_completed + 1U);
+  const std::uint64_t samples = frame.moments.samples();
+  last_roi_points_ = samples > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(samples);
+  WeatherDecision decision{};
+  bool classified = false;
+  if (model_usable_for(frame.info)) {
+    QuantizedFeatures quantized{};
+    if (quantize_features(frame.features, *model_, &quantized, nullptr) == Status::ok) {
+      decision = classify(quantized, *model_);
+      classified = true;
+      last_saturated_features_ = decision.saturated_features;
+      count_up(counters_.frames_classified);
+      report.frames_classified = static_cast<std::uint16_t>(report.frames_classified + 1U);
+    }
+  }
+  tracker_.note_frame(frame.info, classified ? &decision : nullptr);
+}
+
+void CyclicTask::schedule(MonotonicUs now) {
+  if (!schedule_started_) {
+    schedule_started_ = true;
+    next_status_due_ = now;  // the first status goes out at once (state INIT)
+    next_diagnostics_due_ = now;
+  }
+  if (now >= next_status_due_) {
+    if (status_pending_) {
+      count_up(counters_.frames_superseded);
+    }
+    status_pending_ =
+        encoder_.encode_status(config_.can, tracker_.status(), &pending_status_) == Status::ok;
+    next_status_due_ =
+        next_slot(next_status_due_, config_.can.status_cycle_us, now, counters_.missed_slots);
+  }
+  if (now >= next_diagnostics_due_) {
+    if (diagnostics_pending_) {
+      count_up(counters_.frames_superseded);
+    }
+    diagnostics_pending_ = encoder_.encode_diagnostics(config_.can, diagnostics(),
+                                                       &pending_diagnostics_) == Status::ok;
+    next_diagnostics_due_ = next_slot(next_diagnostics_due_, config_.can.diagnostics_cycle_us,
+                                      now, counters_.missed_slots);
+  }
+}
+
+void CyclicTask::send_pending(CanSink& sink, StepReport& report) {
+  bool queue_full = false;
+  auto send = [&](const CanFrame& frame, bool& pending, std::uint32_t& sent_counter) {
+    if (!pending || queue_full) {
+      return;
+    }
+    switch (sink.send(frame)) {
+      case CanSendResult::queued:
+        pending = false;
+        count_up(sent_counter);
+        report.frames_sent = static_cast<std::uint8_t>(report.frames_sent + 1U);
+        break;
+      case CanSendResult::busy:
+        queue_full = true;
+        count_up(counters_.send_busy);
+        report.send_busy = static_cast<std::uint8_t>(report.send_busy + 1U);
+        break;
+      case CanSendResult::failed:
+        pending = false;
+        count_up(counters_.send_failed);
+        report.send_failed = static_cast<std::uint8_t>(report.send_failed + 1U);
+        break;
+    }
+  };
+  send(pending_status_, status_pending_, counters_.status_frames_sent);
+  send(pending_diagnostics_, diagnostics_pending_, counters_.diagnostics_frames_sent);
+}
+
+StepReport CyclicTask::step(MonotonicUs now, PacketSource& source, CanSink& sink) {
+  StepReport report{};
+  if (!configured_) {
+    return report;
+  }
+  count_up(counters_.steps);
+  for (std::uint16_t n = 0; n < config_.max_datagrams_per_step; ++n) {
+    std::size_t size = 0;
+    MonotonicUs received_us = now;
+    if (!source.poll(datagram_.data(), datagram_.size(), &size, &received_us)) {
+      break;
+    }
+    if (size > datagram_.size()) {
+      size = 0;  // a source breaking its contract: counted by the pipeline as wrong size
+    }
+    report.datagrams = static_cast<std::uint16_t>(report.datagrams + 1U);
+    count_up(counters_.datagrams);
+    const DatagramOutcome outcome = pipeline_.process_datagram(
+        datagram_.data(), size, received_us + config_.host_time_offset_us);
+    if (outcome.decoded) {
+      tracker_.note_packet(received_us);
+    }
+    for (std::uint8_t k = 0; k < outcome.frames_completed; ++k) {
+      handle_frame(pipeline_.completed_frame(k), report);
+    }
+  }
+  if (report.datagrams == config_.max_datagrams_per_step) {
+    report.datagram_budget_exhausted = true;
+    count_up(counters_.datagram_budget_exhausted);
+  }
+  tracker_.update(now);
+  schedule(now);
+  send_pending(sink, report);
+  return report;
+}
+
+DiagnosticCounters CyclicTask::diagnostics() const {
+  const DecodeCounters& d = pipeline_.counters();
+  DiagnosticCounters c;
+  c.datagrams = d.datagrams;
+  c.missing_packets = d.missing_packets;
+  std::uint32_t malformed = 0;
+  for (std::uint32_t v : {d.wrong_size, d.bad_block_flag, d.bad_azimuth, d.unknown_return_mode,
+                          d.return_mode_mismatch, d.non_monotonic_azimuth, d.dual_pair_mismatch,
+                          d.bad_timestamp}) {
+    add_saturating(malformed, v);
+  }
+  c.malformed_datagrams = malformed;
+  c.frames = d.frames;
+  c.incomplete_frames = d.incomplete_frames;
+  c.loss_permille = tracker_.status().loss_permille;
+  c.frames_classified = counters_.frames_classified;
+  c.roi_points = last_roi_points_;
+  c.saturated_features = last_saturated_features_;
+  c.deadline_misses = counters_.deadline_misses;
+  c.can_send_busy = counters_.send_busy;
+  c.can_send_failed = counters_.send_failed;
+  c.datagram_budget_exhausted = counters_.datagram_budget_exhausted;
+  c.frames_superseded = counters_.frames_superseded;
+  c.model_check = model_ == nullptr ? kModelCheckNoModel : static_cast<std::uint8_t>(model_check_);
+  return c;
+}
+
+}  // namespace lidarwx
