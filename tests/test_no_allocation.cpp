@@ -1,14 +1,17 @@
-// Zero heap allocations across packet decode, ROI accumulation, feature computation and
-// fixed-point classification.
+// Zero heap allocations across packet decode, ROI accumulation, feature computation,
+// fixed-point classification and the cyclic task's step (status tracking, CAN frames).
 // operator new/delete and malloc/calloc/realloc are replaced for this binary (built
 // without sanitizers); the counter is armed only around the code under test.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <new>
+#include <vector>
 
+#include "lidarwx/cyclic_task.hpp"
 #include "lidarwx/sensor_pipeline.hpp"
 #include "lidarwx/weather_model.hpp"
+#include "support/cyclic_fakes.hpp"
 #include "support/packet_builder.hpp"
 
 extern "C" void* __libc_malloc(std::size_t);
@@ -148,6 +151,37 @@ TEST(NoAllocation, StrongestStreamDecodeAccumulateAndFeatures) {
 TEST(NoAllocation, DualStreamDecodeAccumulateAndFeaturesBothCountings) {
   run_without_allocation(vlp16::ReturnMode::dual, DualCounting::paper);
   run_without_allocation(vlp16::ReturnMode::dual, DualCounting::distinct);
+}
+
+TEST(NoAllocation, CyclicTaskStepInSteadyState) {
+  // Prepared before arming: 2.9 s of a 600 rpm stream (754 packets/s) with receive times.
+  constexpr MonotonicUs kStart = 1000000;
+  const auto packets = test::make_stream(test::StreamSpec{}, 2200,
+                                         test::uniform_filler(vlp16::ReturnMode::strongest,
+                                                              {7500, 60}, {7550, 20}));
+  std::vector<MonotonicUs> times;
+  for (std::size_t i = 0; i < packets.size(); ++i) {
+    times.push_back(test::packet_receive_time(kStart, i));
+  }
+  test::VectorSource source(&packets, &times);
+  test::CountingSink sink;
+  static CyclicTask task;
+  const LinearWeatherModel model = test::one_feature_model();
+  ASSERT_EQ(task.configure(CyclicTaskConfig{}, &model, test::one_feature_identity()), Status::ok);
+  std::size_t allocations = 0;
+  {
+    Armed armed;
+    for (MonotonicUs now = kStart; now < kStart + 3000000; now += 10000) {
+      source.set_now(now);
+      (void)task.step(now, source, sink);
+    }
+    allocations = armed.count();
+  }
+  EXPECT_EQ(allocations, 0U);
+  EXPECT_EQ(source.consumed(), packets.size());
+  EXPECT_GE(task.counters().frames_classified, 25U);
+  EXPECT_EQ(task.status().state, SystemState::valid);
+  EXPECT_EQ(sink.frames, 60U);  // 30 status + 30 diagnostics frames
 }
 
 }  // namespace
