@@ -120,6 +120,14 @@ if(NOT CMAKE_CROSSCOMPILING)
             -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
             -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.cmake)
+  # The CAN contract: frames packed by the library decode with docs/lidarwx.dbc (canmatrix)
+  # and their E2E CRC is recomputed from the DBC attributes alone.
+  add_executable(lidarwx_can_vectors support/can_vectors.cpp)
+  target_link_libraries(lidarwx_can_vectors PRIVATE lidarwx_device)
+  lidarwx_host_flags(lidarwx_can_vectors)
+  add_test(NAME can_dbc_contract
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/can/test_dbc.py
+            $<TARGET_FILE:lidarwx_can_vectors> ${PROJECT_SOURCE_DIR}/docs/lidarwx.dbc)
   # The command-line tool: output shape, determinism and error messages.
   add_test(NAME cli_tests
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py

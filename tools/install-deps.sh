@@ -6,7 +6,7 @@ set -euo pipefail
 
 base=(cmake g++ make pkg-config python3 libpcap-dev libeigen3-dev libcli11-dev
       libgtest-dev googletest libbenchmark-dev valgrind clang libclang-rt-14-dev
-      libtomlplusplus-dev python3-matplotlib liblinear-dev)
+      libtomlplusplus-dev python3-matplotlib liblinear-dev python3-canmatrix python3-can)
 cross=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
        g++-aarch64-linux-gnu qemu-user libpcap-dev:arm64)
 

@@ -1,0 +1,195 @@
+#!/usr/bin/env python3
+"""The DBC is the consumer contract: frames packed by the device library must decode with
+docs/lidarwx.dbc (canmatrix) to the physical values their inputs stand for, and the E2E
+CRC recomputed from the DBC attributes alone must match.
+
+Usage: test_dbc.py CAN_VECTORS_EXE DBC_FILE
+Expected values are derived here from the inputs and docs/can.md, not from the C++ code.
+"""
+import json
+import subprocess
+import sys
+from decimal import Decimal
+from fractions import Fraction
+
+import canmatrix
+import canmatrix.formats
+
+FAILURES = []
+
+
+def check(condition, message):
+    if not condition:
+        FAILURES.append(message)
+
+
+def round_half_up(x: Fraction) -> int:
+    return (x.numerator * 2 + x.denominator) // (2 * x.denominator)
+
+
+def crc8_j1850_p1(data_id_bytes, payload_without_crc):
+    """E2E Profile 1 CRC: polynomial 0x1D, start 0x00, no final XOR, bit by bit."""
+    crc = 0
+    for byte in list(data_id_bytes) + list(payload_without_crc):
+        crc ^= byte
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+    return crc
+
+
+def e2e_expected_crc(frame, db, data, counter):
+    data_id = int(frame.attribute("E2E_DataID", db))
+    mode = frame.attribute("E2E_DataIDMode", db)
+    crc_signal = frame.signal_by_name(frame.attribute("E2E_CRCSignal", db))
+    lo, hi = data_id & 0xFF, data_id >> 8
+    ids = {"BOTH": [lo, hi], "ALT": [lo if counter % 2 == 0 else hi], "LOW": [lo],
+           "NIBBLE": [lo, 0]}[mode]
+    crc_byte = crc_signal.start_bit // 8
+    return crc8_j1850_p1(ids, [b for i, b in enumerate(data) if i != crc_byte])
+
+
+def not_available(frame, decoded, name):
+    """VAL_ entries are raw values (DBC). canmatrix 0.9.5 looks named values up with the
+    physical value, which misses them on scaled signals: compare raw values instead."""
+    signal = frame.signal_by_name(name)
+    raw = decoded[name].raw_value
+    return signal.values.get(raw) == "NotAvailable"
+
+
+def near(a, b):
+    return abs(Decimal(a) - Decimal(b)) < Decimal("1e-9")
+
+
+def check_status(frame, db, vector, index):
+    data = bytes.fromhex(vector["data"])
+    decoded = frame.decode(data)
+    phys = {name: s.phys_value for name, s in decoded.items()}
+    raw = {name: s.raw_value for name, s in decoded.items()}
+    inp = vector["input"]
+    where = f"status vector {index} {inp}"
+    valid = inp["valid"]
+    check(raw["WeatherValid"] == (1 if valid else 0), f"{where}: WeatherValid {raw['WeatherValid']}")
+    states = ["Init", "Valid", "DegradedInput", "SensorTimeout", "ModelMismatch", "Fault"]
+    check(decoded["SystemState"].named_value == states[inp["state"]],
+          f"{where}: SystemState {decoded['SystemState'].named_value}")
+    classes = ["Clear", "Rain", "Fog"]
+    want_class = classes[inp["weather"]] if valid else "NotAvailable"
+    check(decoded["WeatherClass"].named_value == want_class,
+          f"{where}: WeatherClass {decoded['WeatherClass'].named_value} != {want_class}")
+    if valid:
+        # Probability to the nearest 0.5 %.
+        want = Fraction(round_half_up(Fraction(inp["confidence_q16"], 65536) * 200), 2)
+        check(near(phys["WeatherConfidence"], Decimal(want.numerator) / want.denominator),
+              f"{where}: WeatherConfidence {phys['WeatherConfidence']} != {float(want)}")
+    else:
+        check(not_available(frame, decoded, "WeatherConfidence"),
+              f"{where}: WeatherConfidence should be NotAvailable")
+    if valid and inp["mor_available"]:
+        want = min(max(inp["mor_m"], 0), 65534)
+        check(near(phys["VisibilityMor"], want), f"{where}: MOR {phys['VisibilityMor']} != {want}")
+    else:
+        check(not_available(frame, decoded, "VisibilityMor"), f"{where}: MOR available")
+    if valid and inp["rain_rate_available"]:
+        tenths = round_half_up(Fraction(inp["rain_rate_q8"], 256) * 10)
+        check(near(phys["RainRate"], Decimal(tenths) / 10),
+              f"{where}: RainRate {phys['RainRate']} != {tenths / 10}")
+    else:
+        check(not_available(frame, decoded, "RainRate"), f"{where}: rain rate available")
+    counter = raw["WxStatus_AliveCounter"]
+    check(counter == index % 15, f"{where}: alive counter {counter} != {index % 15}")
+    check(raw["WxStatus_CRC"] == e2e_expected_crc(frame, db, data, counter),
+          f"{where}: E2E CRC mismatch")
+
+
+DIAG_PAGES = {
+    0: [("DatagramsReceived", "datagrams", 16), ("MissingPackets", "missing_packets", 16),
+        ("MalformedDatagrams", "malformed_datagrams", 8)],
+    1: [("Frames", "frames", 16), ("IncompleteFrames", "incomplete_frames", 16)],
+    2: [("FramesClassified", "frames_classified", 16),
+        ("SaturatedFeatures", "saturated_features", 8)],
+    3: [("DeadlineMisses", "deadline_misses", 16), ("CanSendBusy", "can_send_busy", 16),
+        ("CanSendFailed", "can_send_failed", 8)],
+    4: [("DatagramBudgetExhausted", "datagram_budget_exhausted", 16),
+        ("FramesSuperseded", "frames_superseded", 16), ("ModelCheck", "model_check", 8)],
+}
+
+
+def check_diag(frame, db, vector, index):
+    data = bytes.fromhex(vector["data"])
+    decoded = frame.decode(data)
+    inp = vector["input"]
+    page = vector["page"]
+    where = f"diag vector {index} page {page}"
+    check(decoded["DiagPage"].raw_value == page, f"{where}: DiagPage {decoded['DiagPage'].raw_value}")
+    for signal, field, bits in DIAG_PAGES[page]:
+        check(signal in decoded, f"{where}: {signal} not decoded")
+        if signal in decoded:
+            want = inp[field] % (1 << bits)
+            check(decoded[signal].raw_value == want,
+                  f"{where}: {signal} {decoded[signal].raw_value} != {want}")
+    if page == 1:
+        want = Fraction(round_half_up(Fraction(inp["loss_permille"], 5)), 2)  # 0.5 % steps
+        check(near(decoded["PacketLossWindow"].phys_value, Decimal(want.numerator) / want.denominator),
+              f"{where}: PacketLossWindow {decoded['PacketLossWindow'].phys_value}")
+    if page == 2:
+        check(decoded["RoiPoints"].raw_value == min(inp["roi_points"], 65535), f"{where}: RoiPoints")
+    other_pages = [s for p, sigs in DIAG_PAGES.items() if p != page for s, _, _ in sigs]
+    check(not any(s in decoded for s in other_pages), f"{where}: signals of another page decoded")
+    counter = decoded["WxDiag_AliveCounter"].raw_value
+    check(counter == index % 15, f"{where}: alive counter {counter}")
+    check(decoded["WxDiag_CRC"].raw_value == e2e_expected_crc(frame, db, data, counter),
+          f"{where}: E2E CRC mismatch")
+
+
+def main():
+    exe, dbc = sys.argv[1], sys.argv[2]
+    lines = subprocess.run([exe], check=True, capture_output=True, text=True).stdout.splitlines()
+    vectors = [json.loads(line) for line in lines]
+    config = vectors[0]
+    assert config["kind"] == "config"
+    db = canmatrix.formats.loadp_flat(dbc)
+    status = db.frame_by_name("LidarWxStatus")
+    diag = db.frame_by_name("LidarWxDiag")
+
+    # The DBC states the library's defaults.
+    check(status.arbitration_id.id == config["status_id"], "status CAN ID differs from the default")
+    check(diag.arbitration_id.id == config["diag_id"], "diagnostics CAN ID differs from the default")
+    check(not status.arbitration_id.extended and not config["extended"], "11-bit identifiers")
+    check(status.cycle_time * 1000 == config["status_cycle_us"], "status GenMsgCycleTime")
+    check(diag.cycle_time * 1000 == config["diag_cycle_us"], "diagnostics GenMsgCycleTime")
+    check(int(status.attribute("E2E_DataID", db)) == config["status_data_id"], "status E2E_DataID")
+    check(int(diag.attribute("E2E_DataID", db)) == config["diag_data_id"], "diagnostics E2E_DataID")
+    modes = ["BOTH", "ALT", "LOW", "NIBBLE"]
+    for f in (status, diag):
+        check(f.attribute("E2E_Profile", db) == "PROFILE_01", f"{f.name}: E2E_Profile")
+        check(f.attribute("E2E_DataIDMode", db) == modes[config["data_id_mode"]],
+              f"{f.name}: E2E_DataIDMode")
+        check(f.size == 8, f"{f.name}: length")
+        for s in f.signals:
+            check(s.is_little_endian, f"{f.name}.{s.name}: must be Intel (@1)")
+
+    statuses = [v for v in vectors if v["kind"] == "status"]
+    diags = [v for v in vectors if v["kind"] == "diag"]
+    check(len(statuses) > 15, "the alive counter must wrap at least once")
+    for i, v in enumerate(statuses):
+        check(v["id"] == status.arbitration_id.id, f"status vector {i}: id")
+        check_status(status, db, v, i)
+    for i, v in enumerate(diags):
+        check(v["id"] == diag.arbitration_id.id, f"diag vector {i}: id")
+        check_diag(diag, db, v, i)
+
+    # A corrupted frame fails the recomputed CRC (the check above can fail).
+    data = bytearray(bytes.fromhex(statuses[2]["data"]))
+    data[4] ^= 0x01
+    counter = status.decode(bytes(data))["WxStatus_AliveCounter"].raw_value
+    check(data[0] != e2e_expected_crc(status, db, data, counter), "corruption not detected")
+
+    for f in FAILURES:
+        print("FAIL:", f)
+    print(f"{len(statuses)} status and {len(diags)} diagnostics frames checked, "
+          f"{len(FAILURES)} failure(s)")
+    return 1 if FAILURES else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
