@@ -25,7 +25,10 @@ endif()
 
 # ---- device library: no heap, no exceptions, no RTTI, no clock ---------------------------
 add_library(lidarwx_device STATIC
+  lib/can_messages.cpp
   lib/crc32.cpp
+  lib/cyclic_task.cpp
+  lib/e2e_profile1.cpp
   lib/features.cpp
   lib/names.cpp
   lib/roi.cpp
@@ -34,7 +37,9 @@ add_library(lidarwx_device STATIC
   lib/sensor_pipeline.cpp
   lib/vlp16_decoder.cpp
   lib/vlp16_encoder.cpp
+  lib/weather_hysteresis.cpp
   lib/weather_model.cpp
+  lib/weather_status.cpp
 )
 add_library(lidarwx::device ALIAS lidarwx_device)
 set_target_properties(lidarwx_device PROPERTIES OUTPUT_NAME lidarwx EXPORT_NAME device)

@@ -19,6 +19,7 @@ set(LIDARWX_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 # Helpers shared by the tests: packet builders and the double-precision references.
 add_library(lidarwx_test_support STATIC
+  support/cyclic_fakes.cpp
   support/packet_builder.cpp
   support/pipeline_runner.cpp
   support/reference_decoder.cpp
@@ -70,6 +71,13 @@ if(LIDARWX_TRAIN_TEST_SOURCES AND TARGET lidarwx_train)
   target_link_libraries(lidarwx_train_tests PRIVATE lidarwx_train)
 endif()
 
+# CAN output: E2E protection, weather status tracking, frames, the cyclic task.
+lidarwx_test(lidarwx_can_tests
+  test_e2e_profile1.cpp
+  test_weather_status.cpp
+  test_can_messages.cpp
+  test_cyclic_task.cpp)
+
 # Counts heap allocations by replacing operator new and malloc: no sanitizers here.
 lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
 
@@ -112,6 +120,14 @@ if(NOT CMAKE_CROSSCOMPILING)
             -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
             -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.cmake)
+  # The CAN contract: frames packed by the library decode with docs/lidarwx.dbc (canmatrix)
+  # and their E2E CRC is recomputed from the DBC attributes alone.
+  add_executable(lidarwx_can_vectors support/can_vectors.cpp)
+  target_link_libraries(lidarwx_can_vectors PRIVATE lidarwx_device)
+  lidarwx_host_flags(lidarwx_can_vectors)
+  add_test(NAME can_dbc_contract
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/can/test_dbc.py
+            $<TARGET_FILE:lidarwx_can_vectors> ${PROJECT_SOURCE_DIR}/docs/lidarwx.dbc)
   # The command-line tool: output shape, determinism and error messages.
   add_test(NAME cli_tests
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
