@@ -70,6 +70,13 @@ if(LIDARWX_TRAIN_TEST_SOURCES AND TARGET lidarwx_train)
   target_link_libraries(lidarwx_train_tests PRIVATE lidarwx_train)
 endif()
 
+# Host platform I/O: UDP source, CAN sinks, cyclic executive (loopback sockets, no CAN).
+lidarwx_test(lidarwx_platform_tests
+  platform/test_udp_packet_source.cpp
+  platform/test_can_sinks.cpp
+  platform/test_cyclic_executive.cpp)
+target_link_libraries(lidarwx_platform_tests PRIVATE lidarwx_linux_io)
+
 # Counts heap allocations by replacing operator new and malloc: no sanitizers here.
 lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
 

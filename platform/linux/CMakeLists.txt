@@ -12,3 +12,18 @@ target_include_directories(lidarwx_linux PRIVATE ${PCAP_INCLUDE_DIR})
 target_link_libraries(lidarwx_linux PUBLIC lidarwx_device PRIVATE ${PCAP_LIBRARY})
 set_target_properties(lidarwx_linux PROPERTIES EXPORT_NAME linux)
 lidarwx_host_flags(lidarwx_linux)
+
+# Real-time I/O for the cyclic task: UDP packet source, SocketCAN and candump-log sinks,
+# cyclic executive. Only libc: the static VM test programs link it without libpcap.
+add_library(lidarwx_linux_io STATIC
+  src/udp_packet_source.cpp
+  src/socketcan_sink.cpp
+  src/candump_log_sink.cpp
+  src/cyclic_executive.cpp)
+add_library(lidarwx::linux_io ALIAS lidarwx_linux_io)
+target_include_directories(lidarwx_linux_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lidarwx_linux_io PUBLIC lidarwx_device)
+set_target_properties(lidarwx_linux_io PROPERTIES EXPORT_NAME linux_io)
+lidarwx_host_flags(lidarwx_linux_io)
