@@ -77,6 +77,16 @@ lidarwx_test(lidarwx_platform_tests
   platform/test_cyclic_executive.cpp)
 target_link_libraries(lidarwx_platform_tests PRIVATE lidarwx_linux_io)
 
+# The candump log as its real readers see it: python-can and can-utils' log2asc.
+add_executable(write_candump_log platform/write_candump_log.cpp)
+target_link_libraries(write_candump_log PRIVATE lidarwx_linux_io)
+lidarwx_host_flags(write_candump_log)
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME candump_log_readers
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/platform/check_candump_log.py
+            $<TARGET_FILE:write_candump_log>)
+endif()
+
 # Counts heap allocations by replacing operator new and malloc: no sanitizers here.
 lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
 

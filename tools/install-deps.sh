@@ -7,6 +7,10 @@ set -euo pipefail
 base=(cmake g++ make pkg-config python3 libpcap-dev libeigen3-dev libcli11-dev
       libgtest-dev googletest libbenchmark-dev valgrind clang libclang-rt-14-dev
       libtomlplusplus-dev python3-matplotlib liblinear-dev)
+# CAN on the host: candump logs read back with python-can and can-utils (log2asc).
+base+=(can-utils python3-can)
+# The vcan VM harness (tools/vm/run-vcan-test.sh): emulator, initramfs shell and packer.
+base+=(qemu-system-x86 busybox-static cpio)
 cross=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
        g++-aarch64-linux-gnu qemu-user libpcap-dev:arm64)
 
