@@ -133,4 +133,8 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME cli_tests
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
             $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR})
+  # lidarwx replay into a loopback socket: content, order, timing ratios.
+  add_test(NAME replay_cli_tests
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_replay.py
+            $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR})
 endif()

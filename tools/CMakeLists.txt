@@ -10,7 +10,8 @@ add_executable(lidarwx
   lidarwx/cmd_decode.cpp
   lidarwx/cmd_features.cpp
   lidarwx/cmd_simulate.cpp
-  lidarwx/cmd_dataset.cpp)
+  lidarwx/cmd_dataset.cpp
+  lidarwx/cmd_replay.cpp)
 target_include_directories(lidarwx PRIVATE ${CLI11_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/lidarwx)
 target_link_libraries(lidarwx PRIVATE lidarwx_sim lidarwx_linux lidarwx_device)
 if(TARGET lidarwx_train)

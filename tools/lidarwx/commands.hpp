@@ -16,5 +16,6 @@ Command add_simulate_command(CLI::App& app);
 Command add_dataset_command(CLI::App& app);
 Command add_train_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);
+Command add_replay_command(CLI::App& app);
 
 }  // namespace lidarwx::cli

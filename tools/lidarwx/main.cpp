@@ -8,13 +8,14 @@
 
 int main(int argc, char** argv) {
   using lidarwx::cli::Command;
-  CLI::App app{"lidarwx: decode VLP-16 recordings, compute their weather features, simulate weather, train and evaluate the weather model"};
+  CLI::App app{"lidarwx: decode VLP-16 recordings, compute their weather features, simulate weather, train and evaluate the weather model, replay recordings over UDP"};
   app.require_subcommand(1);
   const std::pair<const char*, Command (*)(CLI::App&)> subcommands[] = {
       {"decode", lidarwx::cli::add_decode_command},
       {"features", lidarwx::cli::add_features_command},
       {"simulate", lidarwx::cli::add_simulate_command},
       {"dataset", lidarwx::cli::add_dataset_command},
+      {"replay", lidarwx::cli::add_replay_command},
 #ifdef LIDARWX_HAVE_TRAINER
       {"train", lidarwx::cli::add_train_command},
       {"eval", lidarwx::cli::add_eval_command},

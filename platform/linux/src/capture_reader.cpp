@@ -116,7 +116,8 @@ class PcapReader final : public CaptureReader {
         ++stats_.ignored;
         continue;
       }
-      if (udp.dst_port != options_.data_port && udp.dst_port != options_.position_port) {
+      if (!options_.all_udp && udp.dst_port != options_.data_port &&
+          udp.dst_port != options_.position_port) {
         if (udp.size == vlp16::kDataPacketSize) {
           ++stats_.data_sized_on_other_ports[udp.dst_port];
         }

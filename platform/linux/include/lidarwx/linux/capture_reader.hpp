@@ -15,6 +15,7 @@ namespace lidarwx::host {
 struct CaptureOptions {
   std::uint16_t data_port = 2368;      ///< UDP destination port of data packets
   std::uint16_t position_port = 8308;  ///< also delivered, so position packets are counted
+  bool all_udp = false;                ///< deliver UDP datagrams to any port (pcap only)
 };
 
 struct Datagram {
