@@ -87,6 +87,25 @@ if(NOT CMAKE_CROSSCOMPILING)
             $<TARGET_FILE:write_candump_log>)
 endif()
 
+# SocketCAN for real: static programs inside a QEMU VM with vcan0 (tools/vm/run-vcan-test.sh).
+# Skipped (exit 77) when qemu-system-x86_64 is missing, unless LIDARWX_VM_REQUIRE=1 (CI).
+if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_executable(socketcan_sink_check vm/socketcan_sink_check.cpp)
+  target_link_libraries(socketcan_sink_check PRIVATE lidarwx_linux_io)  # libc only, no libpcap
+  target_link_options(socketcan_sink_check PRIVATE -static)
+  lidarwx_host_flags(socketcan_sink_check)
+  set(vm_script ${PROJECT_SOURCE_DIR}/tools/vm/run-vcan-test.sh)
+  add_test(NAME vm_socketcan_sink
+    COMMAND ${vm_script} --module kernel/net/sched/sch_plug.ko
+            $<TARGET_FILE:socketcan_sink_check> -- socketcan_sink_check)
+  # The harness itself must report a failing command as FAIL, exit 1.
+  add_test(NAME vm_harness_reports_failure
+    COMMAND bash -c "out=$(\"$0\" -- sh -c 'echo inside; exit 3'); rc=$?; echo \"$out\"; \
+      [ $rc -eq 77 ] && exit 77; [ $rc -eq 1 ] && grep -qx 'LIDARWX-VM-RESULT: FAIL (exit 3)' <<<\"$out\"" ${vm_script})
+  set_tests_properties(vm_socketcan_sink vm_harness_reports_failure PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK qemu_vm)
+endif()
+
 # Counts heap allocations by replacing operator new and malloc: no sanitizers here.
 lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
 
