@@ -90,10 +90,17 @@ endif()
 # SocketCAN for real: static programs inside a QEMU VM with vcan0 (tools/vm/run-vcan-test.sh).
 # Skipped (exit 77) when qemu-system-x86_64 is missing, unless LIDARWX_VM_REQUIRE=1 (CI).
 if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  find_package(Threads REQUIRED)
   add_executable(socketcan_sink_check vm/socketcan_sink_check.cpp)
   target_link_libraries(socketcan_sink_check PRIVATE lidarwx_linux_io)  # libc only, no libpcap
   target_link_options(socketcan_sink_check PRIVATE -static)
   lidarwx_host_flags(socketcan_sink_check)
+  # Latency of the platform path (not a test: numbers for docs/platform-linux.md).
+  add_executable(io_latency platform/io_latency.cpp)
+  target_include_directories(io_latency PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(io_latency PRIVATE lidarwx_linux_io Threads::Threads)
+  target_link_options(io_latency PRIVATE -static)
+  lidarwx_host_flags(io_latency)
   set(vm_script ${PROJECT_SOURCE_DIR}/tools/vm/run-vcan-test.sh)
   add_test(NAME vm_socketcan_sink
     COMMAND ${vm_script} --module kernel/net/sched/sch_plug.ko
