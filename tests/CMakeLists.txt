@@ -71,17 +71,19 @@ if(LIDARWX_TRAIN_TEST_SOURCES AND TARGET lidarwx_train)
 endif()
 
 # Host platform I/O: UDP source, CAN sinks, cyclic executive (loopback sockets, no CAN).
-lidarwx_test(lidarwx_platform_tests
-  platform/test_udp_packet_source.cpp
-  platform/test_can_sinks.cpp
-  platform/test_cyclic_executive.cpp)
-target_link_libraries(lidarwx_platform_tests PRIVATE lidarwx_linux_io)
-
-# The candump log as its real readers see it: python-can and can-utils' log2asc.
-add_executable(write_candump_log platform/write_candump_log.cpp)
-target_link_libraries(write_candump_log PRIVATE lidarwx_linux_io)
-lidarwx_host_flags(write_candump_log)
+# Host only: under qemu-user these would test its syscall translation (recvmmsg control
+# messages, timerfd, signalfd) more than this code.
 if(NOT CMAKE_CROSSCOMPILING)
+  lidarwx_test(lidarwx_platform_tests
+    platform/test_udp_packet_source.cpp
+    platform/test_can_sinks.cpp
+    platform/test_cyclic_executive.cpp)
+  target_link_libraries(lidarwx_platform_tests PRIVATE lidarwx_linux_io)
+
+  # The candump log as its real readers see it: python-can and can-utils' log2asc.
+  add_executable(write_candump_log platform/write_candump_log.cpp)
+  target_link_libraries(write_candump_log PRIVATE lidarwx_linux_io)
+  lidarwx_host_flags(write_candump_log)
   add_test(NAME candump_log_readers
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/platform/check_candump_log.py
             $<TARGET_FILE:write_candump_log>)

@@ -186,6 +186,9 @@ TEST(UdpPacketSource, KernelTimestampsGiveTheArrivalTime) {
     auto source = open_source(config);
     ASSERT_TRUE(source);
     UdpSender sender;
+    // The kernel switches receive stamping on with deferred work after the first socket asks
+    // for it; a datagram arriving before that is stamped when it is read.
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const MonotonicUs sent_at = monotonic_now_us();
     ASSERT_TRUE(sender.send("127.0.0.1", source->port(), pattern(64, 1)));
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

@@ -27,7 +27,9 @@ struct UdpSourceConfig {
   std::size_t slot_size = 2048;    ///< longest datagram a slot holds (longer: dropped)
   int receive_buffer_bytes = 0;    ///< SO_RCVBUF; 0 leaves the system default
   /// Receive times from the kernel's per-datagram stamp (SO_TIMESTAMPNS, moved onto
-  /// CLOCK_MONOTONIC); false: CLOCK_MONOTONIC read once after each batch.
+  /// CLOCK_MONOTONIC); false: CLOCK_MONOTONIC read once after each batch. The kernel turns
+  /// stamping on with deferred work when the first socket of the system asks for it:
+  /// datagrams in the first milliseconds after open() may carry their read time instead.
   bool kernel_timestamps = true;
 };
 
