@@ -77,6 +77,50 @@ lidarwx_test(lidarwx_can_tests
   test_weather_status.cpp
   test_can_messages.cpp
   test_cyclic_task.cpp)
+# Host platform I/O: UDP source, CAN sinks, cyclic executive (loopback sockets, no CAN).
+# Host only: under qemu-user these would test its syscall translation (recvmmsg control
+# messages, timerfd, signalfd) more than this code.
+if(NOT CMAKE_CROSSCOMPILING)
+  lidarwx_test(lidarwx_platform_tests
+    platform/test_udp_packet_source.cpp
+    platform/test_can_sinks.cpp
+    platform/test_cyclic_executive.cpp)
+  target_link_libraries(lidarwx_platform_tests PRIVATE lidarwx_linux_io)
+
+  # The candump log as its real readers see it: python-can and can-utils' log2asc.
+  add_executable(write_candump_log platform/write_candump_log.cpp)
+  target_link_libraries(write_candump_log PRIVATE lidarwx_linux_io)
+  lidarwx_host_flags(write_candump_log)
+  add_test(NAME candump_log_readers
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/platform/check_candump_log.py
+            $<TARGET_FILE:write_candump_log>)
+endif()
+
+# SocketCAN for real: static programs inside a QEMU VM with vcan0 (tools/vm/run-vcan-test.sh).
+# Skipped (exit 77) when qemu-system-x86_64 is missing, unless LIDARWX_VM_REQUIRE=1 (CI).
+if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  find_package(Threads REQUIRED)
+  add_executable(socketcan_sink_check vm/socketcan_sink_check.cpp)
+  target_link_libraries(socketcan_sink_check PRIVATE lidarwx_linux_io)  # libc only, no libpcap
+  target_link_options(socketcan_sink_check PRIVATE -static)
+  lidarwx_host_flags(socketcan_sink_check)
+  # Latency of the platform path (not a test: numbers for docs/platform-linux.md).
+  add_executable(io_latency platform/io_latency.cpp)
+  target_include_directories(io_latency PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(io_latency PRIVATE lidarwx_linux_io Threads::Threads)
+  target_link_options(io_latency PRIVATE -static)
+  lidarwx_host_flags(io_latency)
+  set(vm_script ${PROJECT_SOURCE_DIR}/tools/vm/run-vcan-test.sh)
+  add_test(NAME vm_socketcan_sink
+    COMMAND ${vm_script} --module kernel/net/sched/sch_plug.ko
+            $<TARGET_FILE:socketcan_sink_check> -- socketcan_sink_check)
+  # The harness itself must report a failing command as FAIL, exit 1.
+  add_test(NAME vm_harness_reports_failure
+    COMMAND bash -c "out=$(\"$0\" -- sh -c 'echo inside; exit 3'); rc=$?; echo \"$out\"; \
+      [ $rc -eq 77 ] && exit 77; [ $rc -eq 1 ] && grep -qx 'LIDARWX-VM-RESULT: FAIL (exit 3)' <<<\"$out\"" ${vm_script})
+  set_tests_properties(vm_socketcan_sink vm_harness_reports_failure PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK qemu_vm)
+endif()
 
 # Counts heap allocations by replacing operator new and malloc: no sanitizers here.
 lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
@@ -131,5 +175,9 @@ if(NOT CMAKE_CROSSCOMPILING)
   # The command-line tool: output shape, determinism and error messages.
   add_test(NAME cli_tests
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
+            $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR})
+  # lidarwx replay into a loopback socket: content, order, timing ratios.
+  add_test(NAME replay_cli_tests
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_replay.py
             $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR})
 endif()

@@ -18,5 +18,6 @@ Command add_train_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);
 Command add_classify_command(CLI::App& app);
 Command add_model_header_command(CLI::App& app);
+Command add_replay_command(CLI::App& app);
 
 }  // namespace lidarwx::cli
