@@ -176,6 +176,17 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME cli_tests
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
             $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR})
+  # The shipped models: classify, refusals, generated headers; and (slow, about 2 minutes)
+  # their byte-for-byte regeneration from the committed dataset spec.
+  add_test(NAME models_cli_tests
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_models.py
+            $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR} ${PROJECT_SOURCE_DIR})
+  if(TARGET lidarwx_train)
+    add_test(NAME models_regenerate_byte_for_byte
+      COMMAND ${PROJECT_SOURCE_DIR}/tools/regenerate-models.sh --check $<TARGET_FILE:lidarwx>
+              ${CMAKE_CURRENT_BINARY_DIR}/regenerated_models)
+    set_tests_properties(models_regenerate_byte_for_byte PROPERTIES TIMEOUT 900)
+  endif()
   # lidarwx replay into a loopback socket: content, order, timing ratios.
   add_test(NAME replay_cli_tests
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_replay.py

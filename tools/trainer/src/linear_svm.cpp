@@ -152,6 +152,8 @@ TrainResult train_model(const std::vector<Frame>& frames) {
   // the fold's model has not seen, like the test frames.
   std::vector<std::array<double, kClassCount>> best_margins;
   std::vector<WeatherClass> best_truth;
+  std::vector<std::vector<std::array<double, kClassCount>>> oof_margins;
+  std::vector<std::vector<WeatherClass>> oof_truth;
   for (const double cost : kCostGrid) {
     Confusion pooled;
     std::vector<std::array<double, kClassCount>> oof;
@@ -172,13 +174,20 @@ TrainResult train_model(const std::vector<Frame>& frames) {
       }
     }
     result.cv.push_back(CvScore{cost, pooled.mean_iou()});
-    if (pooled.mean_iou() > best) {
-      best = pooled.mean_iou();
-      result.cost = cost;
-      best_margins = std::move(oof);
-      best_truth = std::move(truth);
-    }
+    oof_margins.push_back(std::move(oof));
+    oof_truth.push_back(std::move(truth));
+    best = std::fmax(best, pooled.mean_iou());
   }
+  // The smallest C (the strongest regularisation) within kCostTolerance of the best score:
+  // scores that close are within the noise of a few dozen validation sources, and the
+  // simpler model carries better to recordings unlike the training scenes.
+  std::size_t chosen = 0;
+  while (result.cv[chosen].mean_iou < best - kCostTolerance) {
+    ++chosen;
+  }
+  result.cost = result.cv[chosen].cost;
+  best_margins = std::move(oof_margins[chosen]);
+  best_truth = std::move(oof_truth[chosen]);
   result.float_model = fit(frames, result.cost);
   result.float_model.temperature = fit_temperature(best_margins, best_truth);
   fit_regression(frames, &result.float_model);

@@ -108,6 +108,9 @@ class KnnClassifier {
   std::size_t k_;
 };
 
+/// C is the smallest cost whose cross-validated mean IoU is within this of the best.
+inline constexpr double kCostTolerance = 0.01;
+
 struct CvScore {
   double cost = 0.0;
   double mean_iou = 0.0;  ///< pooled over all validation folds
@@ -115,7 +118,7 @@ struct CvScore {
 
 struct TrainResult {
   std::vector<CvScore> cv;
-  double cost = 0.0;  ///< chosen C (best mean IoU, ties to the smaller C)
+  double cost = 0.0;  ///< chosen C (smallest within kCostTolerance of the best mean IoU)
   FloatModel float_model;
   LinearWeatherModel device{};
   std::uint32_t clipped = 0;  ///< values saturated by quantize_weight in the conversion

@@ -1,0 +1,111 @@
+#!/usr/bin/env python3
+"""The shipped models through the command-line tool: lidarwx classify with the defaults and
+with model files, refusal of mismatched and corrupted models, and the generated headers.
+
+Usage: test_models.py LIDARWX_BINARY TEST_DATA_DIR PROJECT_DIR
+"""
+import csv
+import io
+import os
+import subprocess
+import sys
+import tempfile
+
+BIN, DATA, ROOT = sys.argv[1], sys.argv[2], sys.argv[3]
+results = []
+
+
+def run(*args):
+    return subprocess.run([BIN, *args], capture_output=True, text=True, timeout=120)
+
+
+def check(name, condition, detail=""):
+    results.append(bool(condition))
+    print(("ok   " if condition else "FAIL ") + name + ("" if condition else f": {detail}"))
+
+
+COLUMNS = ["frame", "start_time", "complete", "class", "confidence", "p_clear", "p_rain",
+           "p_fog", "score_clear", "score_rain", "score_fog", "mor_m", "rain_mm_h"]
+einride = os.path.join(DATA, "einride_strongest_400pkts.bin")
+dual_model = os.path.join(ROOT, "models", "vlp16_dual.lwxm")
+strongest_model = os.path.join(ROOT, "models", "vlp16_strongest.lwxm")
+
+with tempfile.TemporaryDirectory() as tmp:
+    # A dual-return recording in dense fog, and the same recording clear.
+    fog = os.path.join(tmp, "fog.pcap")
+    clear = os.path.join(tmp, "clear.pcap")
+    check("simulate fog", run("simulate", "--in", einride, "--fog", "25", "--out", fog).returncode == 0)
+    check("simulate clear", run("simulate", "--in", einride, "--clear", "--out", clear).returncode == 0)
+
+    out = run("classify", fog)
+    check("classify with the shipped model exits 0", out.returncode == 0, out.stderr)
+    rows = list(csv.DictReader(io.StringIO(out.stdout)))
+    check("classify prints the documented columns", out.stdout.splitlines()[0].split(",") == COLUMNS,
+          out.stdout.splitlines()[:1])
+    features = run("features", fog, "--format", "csv")
+    check("one row per frame, as lidarwx features",
+          len(rows) == len(features.stdout.splitlines()) - 1 and len(rows) > 3, len(rows))
+    check("classes are clear, rain or fog", all(r["class"] in ("clear", "rain", "fog") for r in rows))
+    for r in rows:
+        p = [float(r["p_clear"]), float(r["p_rain"]), float(r["p_fog"])]
+        if abs(sum(p) - 1.0) > 1e-3 or abs(float(r["confidence"]) - max(p)) > 1e-4:
+            check("probabilities sum to 1 and the confidence is the largest", False, r)
+            break
+        scores = [float(r["score_clear"]), float(r["score_rain"]), float(r["score_fog"])]
+        if ["clear", "rain", "fog"][scores.index(max(scores))] != r["class"]:
+            check("the class is the largest score", False, r)
+            break
+    else:
+        check("probabilities, confidence and class are consistent", True)
+    fog_rows = [r for r in rows if r["complete"] == "1"]
+    check("dense fog on a real recording: complete frames called fog",
+          fog_rows and all(r["class"] == "fog" for r in fog_rows), [r["class"] for r in fog_rows])
+    check("fog frames carry a MOR estimate", all(r["mor_m"] != "" for r in fog_rows if r["class"] == "fog"))
+    explicit = run("classify", fog, "--model", dual_model)
+    check("--model with the shipped file gives the same rows", explicit.stdout == out.stdout)
+
+    # No weather alarm on the real clear recordings seen as dual return (the shipped
+    # strongest-return model does not meet this yet: docs/model-card.md).
+    for name in ("einride_strongest_400pkts.bin", "veloview_strongest_20hz_first400.pcap"):
+        dual = os.path.join(tmp, name + ".dual.pcap")
+        run("simulate", "--in", os.path.join(DATA, name), "--clear", "--out", dual)
+        got = list(csv.DictReader(io.StringIO(run("classify", dual).stdout)))
+        called = [r["class"] for r in got if r["complete"] == "1"]
+        check("real clear recording %s: every complete frame clear" % name,
+              called and all(c == "clear" for c in called), called)
+
+    # Refusals: one-line errors naming the reason.
+    wrong = run("classify", fog, "--model", strongest_model)
+    check("a strongest-return model is refused on dual-return data",
+          wrong.returncode == 1 and "return mode" in wrong.stderr, wrong.stderr)
+    data = bytearray(open(dual_model, "rb").read())
+    data[300] ^= 0x01
+    corrupt = os.path.join(tmp, "corrupt.lwxm")
+    open(corrupt, "wb").write(data)
+    bad = run("classify", fog, "--model", corrupt)
+    check("a corrupted model is refused (CRC)", bad.returncode == 1 and "CRC" in bad.stderr.upper(),
+          bad.stderr)
+    short = os.path.join(tmp, "short.lwxm")
+    open(short, "wb").write(bytes(data[:100]))
+    bad = run("classify", fog, "--model", short)
+    check("a truncated model is refused", bad.returncode == 1 and "short" in bad.stderr, bad.stderr)
+    roi = run("classify", fog, "--roi-x-max", "15")
+    check("no shipped model for another ROI: the error says so",
+          roi.returncode == 1 and "ROI" in roi.stderr, roi.stderr)
+
+    # Generated headers equal the committed ones.
+    for mode, name in (("dual", "Vlp16Dual"), ("strongest", "Vlp16Strongest")):
+        header = os.path.join(tmp, mode + ".hpp")
+        gen = subprocess.run([BIN, "model-header", "models/vlp16_%s.lwxm" % mode, "--name", name,
+                              "--out", header], cwd=ROOT, capture_output=True, text=True)
+        committed = open(os.path.join(ROOT, "include", "lidarwx", "models", "vlp16_%s.hpp" % mode)).read()
+        check("include/lidarwx/models/vlp16_%s.hpp is up to date" % mode,
+              gen.returncode == 0 and open(header).read() == committed, gen.stderr)
+    bad = run("model-header", corrupt, "--name", "X", "--out", os.path.join(tmp, "x.hpp"))
+    check("model-header refuses a corrupted file and writes nothing",
+          bad.returncode == 1 and not os.path.exists(os.path.join(tmp, "x.hpp")), bad.stderr)
+
+passed = sum(results)
+failed = len(results) - passed
+print(f"{passed} passed, {failed} failed")
+sys.exit(0 if failed == 0 else 1)
