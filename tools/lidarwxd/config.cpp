@@ -1,0 +1,253 @@
+// lidarwxd configuration file and range checks.
+#include "config.hpp"
+
+#include <arpa/inet.h>
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace lidarwx::daemon {
+
+namespace {
+
+bool is_ip_literal(const std::string& text) {
+  in6_addr a6{};
+  in_addr a4{};
+  return ::inet_pton(AF_INET, text.c_str(), &a4) == 1 ||
+         ::inet_pton(AF_INET6, text.c_str(), &a6) == 1;
+}
+
+// Reads one optional key of type T. False (with *error) when present with another type.
+template <typename T>
+bool read_key(const toml::table& t, std::string_view section, std::string_view key, T* out,
+              std::string* error) {
+  const toml::node* s = t.get(section);
+  if (s == nullptr) {
+    return true;
+  }
+  const toml::table* st = s->as_table();
+  if (st == nullptr) {
+    *error = std::string(section) + ": must be a table";
+    return false;
+  }
+  const toml::node* n = st->get(key);
+  if (n == nullptr) {
+    return true;
+  }
+  const std::string name = std::string(section) + "." + std::string(key);
+  if constexpr (std::is_same_v<T, std::string>) {
+    if (auto v = n->value_exact<std::string>()) {
+      *out = *v;
+      return true;
+    }
+    *error = name + ": must be a string";
+  } else if constexpr (std::is_same_v<T, bool>) {
+    if (auto v = n->value_exact<bool>()) {
+      *out = *v;
+      return true;
+    }
+    *error = name + ": must be true or false";
+  } else if constexpr (std::is_same_v<T, double>) {
+    if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) {
+      *out = *v;
+      return true;
+    }
+    *error = name + ": must be a number";
+  } else {
+    if (auto v = n->value_exact<std::int64_t>()) {
+      *out = *v;
+      return true;
+    }
+    *error = name + ": must be an integer";
+  }
+  return false;
+}
+
+const char* const kSections[] = {"input", "model", "can", "tracker", "executive", "daemon"};
+
+}  // namespace
+
+bool parse_address_port(const std::string& text, std::string* address, std::uint16_t* port) {
+  std::string host;
+  std::string digits;
+  if (!text.empty() && text[0] == '[') {
+    const std::size_t close = text.find(']');
+    if (close == std::string::npos || close + 1 >= text.size() || text[close + 1] != ':') {
+      return false;
+    }
+    host = text.substr(1, close - 1);
+    digits = text.substr(close + 2);
+  } else {
+    const std::size_t colon = text.rfind(':');
+    if (colon == std::string::npos || text.find(':') != colon) {
+      return false;
+    }
+    host = text.substr(0, colon);
+    digits = text.substr(colon + 1);
+  }
+  if (host.empty() || digits.empty() || digits.size() > 5 ||
+      digits.find_first_not_of("0123456789") != std::string::npos || !is_ip_literal(host)) {
+    return false;
+  }
+  const unsigned long p = std::stoul(digits);
+  if (p > 65535) {
+    return false;
+  }
+  *address = host;
+  *port = static_cast<std::uint16_t>(p);
+  return true;
+}
+
+bool load_config_file(const std::string& path, DaemonConfig* config, std::string* error) {
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    *error = path + ": " + std::string(e.description()) + " (line " +
+             std::to_string(e.source().begin.line) + ")";
+    return false;
+  }
+  auto fail = [&](const std::string& why) {
+    *error = path + ": " + why;
+    return false;
+  };
+  // Unknown sections and keys are errors: a typo must not silently keep a default.
+  static const std::pair<const char*, std::vector<const char*>> known[] = {
+      {"input", {"udp", "sensor_address", "return_mode", "receive_buffer_bytes"}},
+      {"model", {"file"}},
+      {"can", {"interface", "candump_log", "status_id", "diagnostics_id", "status_data_id",
+               "diagnostics_data_id", "cycle_ms"}},
+      {"tracker", {"timeout_ms"}},
+      {"executive", {"step_ms", "fifo_priority", "mlock"}},
+      {"daemon", {"max_runtime_s", "quiet"}},
+  };
+  for (const auto& [key, node] : t) {
+    const auto* section = std::find_if(std::begin(known), std::end(known), [&](const auto& k) {
+      return key.str() == k.first;
+    });
+    if (section == std::end(known)) {
+      return fail(std::string(key.str()) + ": unknown section");
+    }
+    if (const toml::table* st = node.as_table()) {
+      for (const auto& [sub, value] : *st) {
+        (void)value;
+        bool found = false;
+        for (const char* k : section->second) {
+          found = found || sub.str() == k;
+        }
+        if (!found) {
+          return fail(std::string(key.str()) + "." + std::string(sub.str()) + ": unknown key");
+        }
+      }
+    }
+  }
+  (void)kSections;
+  DaemonConfig c = *config;
+  std::string why;
+  std::string udp;
+  const bool ok =
+      read_key(t, "input", "udp", &udp, &why) &&
+      read_key(t, "input", "sensor_address", &c.sensor_address, &why) &&
+      read_key(t, "input", "return_mode", &c.return_mode, &why) &&
+      read_key(t, "input", "receive_buffer_bytes", &c.receive_buffer_bytes, &why) &&
+      read_key(t, "model", "file", &c.model_file, &why) &&
+      read_key(t, "can", "interface", &c.can_interface, &why) &&
+      read_key(t, "can", "candump_log", &c.candump_log, &why) &&
+      read_key(t, "can", "status_id", &c.status_id, &why) &&
+      read_key(t, "can", "diagnostics_id", &c.diagnostics_id, &why) &&
+      read_key(t, "can", "status_data_id", &c.status_data_id, &why) &&
+      read_key(t, "can", "diagnostics_data_id", &c.diagnostics_data_id, &why) &&
+      read_key(t, "can", "cycle_ms", &c.cycle_ms, &why) &&
+      read_key(t, "tracker", "timeout_ms", &c.timeout_ms, &why) &&
+      read_key(t, "executive", "step_ms", &c.step_ms, &why) &&
+      read_key(t, "executive", "fifo_priority", &c.fifo_priority, &why) &&
+      read_key(t, "executive", "mlock", &c.mlock, &why) &&
+      read_key(t, "daemon", "max_runtime_s", &c.max_runtime_s, &why) &&
+      read_key(t, "daemon", "quiet", &c.quiet, &why);
+  if (!ok) {
+    return fail(why);
+  }
+  if (!udp.empty() && !parse_address_port(udp, &c.udp_address, &c.udp_port)) {
+    return fail("input.udp: must be ADDR:PORT with an IP literal, e.g. 0.0.0.0:2368");
+  }
+  if (!validate_config(c, &why)) {
+    return fail(why);
+  }
+  *config = c;
+  return true;
+}
+
+bool validate_config(const DaemonConfig& c, std::string* error) {
+  auto fail = [&](const char* why) {
+    *error = why;
+    return false;
+  };
+  if (!c.sensor_address.empty() && !is_ip_literal(c.sensor_address)) {
+    return fail("input.sensor_address: must be an IPv4 or IPv6 literal");
+  }
+  if (c.return_mode != "dual" && c.return_mode != "strongest") {
+    return fail("input.return_mode: must be dual or strongest");
+  }
+  if (c.receive_buffer_bytes < 0 || c.receive_buffer_bytes > (1LL << 30)) {
+    return fail("input.receive_buffer_bytes: must be 0..1073741824");
+  }
+  if (c.status_id < 0 || c.status_id > 0x7FF) {
+    return fail("can.status_id: must be 0..0x7FF");
+  }
+  if (c.diagnostics_id < 0 || c.diagnostics_id > 0x7FF) {
+    return fail("can.diagnostics_id: must be 0..0x7FF");
+  }
+  if (c.diagnostics_id == c.status_id) {
+    return fail("can.diagnostics_id: must differ from can.status_id");
+  }
+  if (c.status_data_id < 0 || c.status_data_id > 0xFFFF) {
+    return fail("can.status_data_id: must be 0..0xFFFF");
+  }
+  if (c.diagnostics_data_id < 0 || c.diagnostics_data_id > 0xFFFF) {
+    return fail("can.diagnostics_data_id: must be 0..0xFFFF");
+  }
+  if (c.diagnostics_data_id == c.status_data_id) {
+    return fail("can.diagnostics_data_id: must differ from can.status_data_id");
+  }
+  if (c.cycle_ms < 10 || c.cycle_ms > 10000) {
+    return fail("can.cycle_ms: must be 10..10000");
+  }
+  if (c.timeout_ms < 10 || c.timeout_ms > 60000) {
+    return fail("tracker.timeout_ms: must be 10..60000");
+  }
+  if (c.step_ms < 1 || c.step_ms > 100 || c.step_ms > c.cycle_ms) {
+    return fail("executive.step_ms: must be 1..100 and at most can.cycle_ms");
+  }
+  if (c.fifo_priority < 0 || c.fifo_priority > 99) {
+    return fail("executive.fifo_priority: must be 0..99");
+  }
+  if (!(c.max_runtime_s >= 0) || c.max_runtime_s > 1e7) {
+    return fail("daemon.max_runtime_s: must be 0..10000000");
+  }
+  return true;
+}
+
+CyclicTaskConfig task_config(const DaemonConfig& c) {
+  CyclicTaskConfig t;
+  t.can.status_id = static_cast<std::uint32_t>(c.status_id);
+  t.can.diagnostics_id = static_cast<std::uint32_t>(c.diagnostics_id);
+  t.can.status_data_id = static_cast<std::uint16_t>(c.status_data_id);
+  t.can.diagnostics_data_id = static_cast<std::uint16_t>(c.diagnostics_data_id);
+  t.can.status_cycle_us = c.cycle_ms * 1000;
+  t.can.diagnostics_cycle_us = c.cycle_ms * 1000;
+  t.tracker.sensor_timeout_us = c.timeout_ms * 1000;
+  // 1508 packets/s in dual mode: a step of step_ms sees ~1.5 * step_ms of them; leave 4x.
+  const std::int64_t budget = 8 * c.step_ms + 32;
+  t.max_datagrams_per_step =
+      static_cast<std::uint16_t>(budget > kMaxDatagramsPerStepLimit ? kMaxDatagramsPerStepLimit
+                                                                   : budget);
+  return t;
+}
+
+}  // namespace lidarwx::daemon

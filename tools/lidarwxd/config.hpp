@@ -1,0 +1,56 @@
+// lidarwxd configuration: a TOML file (docs/lidarwxd.example.toml, docs/daemon.md) whose
+// values the command line overrides. Every value is range-checked here; a bad one gives a
+// one-line error naming the file (or "command line") and the key.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "lidarwx/cyclic_task.hpp"
+
+namespace lidarwx::daemon {
+
+struct DaemonConfig {
+  // [input]
+  std::string udp_address = "0.0.0.0";
+  std::uint16_t udp_port = 2368;
+  std::string sensor_address;           ///< empty: any sender
+  std::string return_mode = "dual";     ///< dual | strongest: picks the shipped model
+  std::int64_t receive_buffer_bytes = 1 << 20;
+  // [model]
+  std::string model_file;               ///< empty: the shipped model for return_mode
+  // [can]
+  std::string can_interface;            ///< empty: no SocketCAN output
+  std::string candump_log;              ///< empty: none; "-": standard output
+  std::int64_t status_id = 0x5A0;
+  std::int64_t diagnostics_id = 0x5A1;
+  std::int64_t status_data_id = 0x05A0;
+  std::int64_t diagnostics_data_id = 0x05A1;
+  std::int64_t cycle_ms = 100;          ///< status and diagnostics cycle
+  // [tracker]
+  std::int64_t timeout_ms = 500;        ///< sensor time-out
+  // [executive]
+  std::int64_t step_ms = 10;            ///< executive period (CyclicTask::step)
+  std::int64_t fifo_priority = 0;       ///< 0: normal scheduling
+  bool mlock = false;
+  // [daemon]
+  double max_runtime_s = 0;             ///< 0: until SIGINT / SIGTERM
+  bool quiet = false;
+};
+
+/// Reads `path` into *config (keys absent from the file keep their values). False with
+/// *error = "PATH: KEY: reason" (or "PATH: parse error") on failure.
+bool load_config_file(const std::string& path, DaemonConfig* config, std::string* error);
+
+/// Splits "ADDR:PORT" / "[V6]:PORT". False when malformed or the port is out of 1..65535
+/// (0 allowed: the kernel picks one).
+bool parse_address_port(const std::string& text, std::string* address, std::uint16_t* port);
+
+/// Range checks of the merged configuration; *error = "KEY: reason" (the caller adds where
+/// the value came from).
+bool validate_config(const DaemonConfig& config, std::string* error);
+
+/// The task configuration the daemon runs (valid when validate_config() is true).
+CyclicTaskConfig task_config(const DaemonConfig& config);
+
+}  // namespace lidarwx::daemon

@@ -1,0 +1,302 @@
+// lidarwxd: the weather function as a Linux daemon. VLP-16 UDP packets in, the weather
+// status and diagnostics frames out on SocketCAN and/or a candump log, driven by the
+// cyclic executive (docs/daemon.md).
+#include <CLI/CLI.hpp>
+
+#include <cinttypes>
+#include <cstring>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "config.hpp"
+#include "lidarwx/cyclic_task.hpp"
+#include "lidarwx/linux/candump_log_sink.hpp"
+#include "lidarwx/linux/clock.hpp"
+#include "lidarwx/linux/cyclic_executive.hpp"
+#include "lidarwx/linux/socketcan_sink.hpp"
+#include "lidarwx/linux/udp_packet_source.hpp"
+#include "lidarwx/models/vlp16_dual.hpp"
+#include "lidarwx/models/vlp16_strongest.hpp"
+
+namespace {
+
+using namespace lidarwx;
+using lidarwx::daemon::DaemonConfig;
+
+/// SocketCAN first; the candump log records what the bus accepted (or everything, alone).
+class FanoutSink final : public CanSink {
+ public:
+  FanoutSink(host::SocketCanSink* can, host::CandumpLogSink* log) : can_(can), log_(log) {}
+  CanSendResult send(const CanFrame& frame) override {
+    if (can_ == nullptr) {
+      return log_->send(frame);
+    }
+    const CanSendResult r = can_->send(frame);
+    if (r == CanSendResult::queued && log_ != nullptr) {
+      log_->send(frame);
+    }
+    return r;
+  }
+
+ private:
+  host::SocketCanSink* can_;
+  host::CandumpLogSink* log_;
+};
+
+int config_error(const std::string& where, const std::string& what) {
+  std::fprintf(stderr, "lidarwxd: %s: %s\n", where.c_str(), what.c_str());
+  return 2;
+}
+
+void print_counters(const host::UdpPacketSource& udp, const CyclicTask& task,
+                    const host::SocketCanSink* can, const host::CandumpLogSink* log,
+                    const host::CyclicExecutive& exec) {
+  const host::UdpSourceCounters& u = udp.counters();
+  std::fprintf(stderr,
+               "lidarwxd: udp: received=%" PRIu64 " dropped_oversize=%" PRIu64
+               " dropped_short=%" PRIu64 " filtered_source=%" PRIu64 " recv_errors=%" PRIu64
+               " batches=%" PRIu64 "\n",
+               u.received, u.dropped_oversize, u.dropped_short, u.filtered_source,
+               u.recv_errors, u.batches);
+  const DecodeCounters& d = task.decode_counters();
+  std::fprintf(stderr,
+               "lidarwxd: decode: datagrams=%u data_packets=%u position_packets=%u "
+               "wrong_size=%u bad_block_flag=%u bad_azimuth=%u unknown_return_mode=%u "
+               "return_mode_mismatch=%u non_monotonic_azimuth=%u dual_pair_mismatch=%u "
+               "bad_timestamp=%u timestamp_regressions=%u awaiting_detection=%u "
+               "unsupported_sensor=%u missing_packets=%u frames=%u incomplete_frames=%u "
+               "overlong_frames=%u points_refused=%u\n",
+               d.datagrams, d.data_packets, d.position_packets, d.wrong_size, d.bad_block_flag,
+               d.bad_azimuth, d.unknown_return_mode, d.return_mode_mismatch,
+               d.non_monotonic_azimuth, d.dual_pair_mismatch, d.bad_timestamp,
+               d.timestamp_regressions, d.awaiting_detection, d.unsupported_sensor,
+               d.missing_packets, d.frames, d.incomplete_frames, d.overlong_frames,
+               d.points_refused);
+  const TaskCounters& t = task.counters();
+  std::fprintf(stderr,
+               "lidarwxd: task: steps=%u datagrams=%u frames=%u frames_classified=%u "
+               "status_frames_sent=%u diagnostics_frames_sent=%u send_busy=%u send_failed=%u "
+               "frames_superseded=%u missed_slots=%u datagram_budget_exhausted=%u "
+               "deadline_misses=%u model_mismatch_frames=%u\n",
+               t.steps, t.datagrams, t.frames, t.frames_classified, t.status_frames_sent,
+               t.diagnostics_frames_sent, t.send_busy, t.send_failed, t.frames_superseded,
+               t.missed_slots, t.datagram_budget_exhausted, t.deadline_misses,
+               t.model_mismatch_frames);
+  if (can != nullptr) {
+    const host::SocketCanCounters& c = can->counters();
+    std::fprintf(stderr,
+                 "lidarwxd: can %s: queued=%" PRIu64 " busy=%" PRIu64 " failed=%" PRIu64
+                 " error_frames=%" PRIu64 " bus_off=%" PRIu64 " error_passive=%" PRIu64
+                 " restarted=%" PRIu64 " last_errno=%d\n",
+                 can->interface().c_str(), c.queued, c.busy, c.failed, c.error_frames,
+                 c.bus_off, c.error_passive, c.restarted, c.last_errno);
+  }
+  if (log != nullptr) {
+    std::fprintf(stderr, "lidarwxd: candump_log: written=%" PRIu64 " failed=%" PRIu64 "\n",
+                 log->written(), log->failed());
+  }
+  const host::ExecutiveStats& e = exec.stats();
+  std::fprintf(stderr,
+               "lidarwxd: executive: timer_wakeups=%" PRIu64 " io_wakeups=%" PRIu64
+               " callbacks=%" PRIu64 " deadline_misses=%" PRIu64 " late_wakeups=%" PRIu64
+               " max_timer_latency_us=%" PRId64 " max_callback_us=%" PRId64
+               " stop_signal=%d\n",
+               e.timer_wakeups, e.io_wakeups, e.callbacks, e.deadline_misses, e.late_wakeups,
+               e.max_timer_latency_us, e.max_callback_us, e.stop_signal);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"lidarwxd: VLP-16 UDP packets in, E2E-protected weather status on CAN out "
+               "(docs/daemon.md)"};
+  std::string config_file, udp, sensor_address, can_if, candump, model_file, return_mode;
+  std::int64_t cycle_ms = 0, status_id = 0, data_id = 0, timeout_ms = 0, step_ms = 0, fifo = 0;
+  double max_runtime_s = 0;
+  bool mlock = false, quiet = false;
+  app.add_option("--config", config_file, "TOML configuration file (docs/lidarwxd.example.toml)");
+  auto* o_udp = app.add_option("--udp", udp, "ADDR:PORT to receive lidar packets on (default 0.0.0.0:2368; port 0: any free port)");
+  auto* o_sensor = app.add_option("--sensor-address", sensor_address, "accept packets only from this sender address");
+  auto* o_can = app.add_option("--can", can_if, "SocketCAN interface to send on (can0, vcan0)");
+  auto* o_log = app.add_option("--candump-log", candump, "write the frames as a candump log (- for stdout)");
+  auto* o_model = app.add_option("--model", model_file, "weather model file (.lwxm); default: the shipped model for --return-mode");
+  auto* o_mode = app.add_option("--return-mode", return_mode, "dual|strongest: return mode the model is for (default dual)");
+  auto* o_cycle = app.add_option("--cycle-ms", cycle_ms, "status and diagnostics cycle (default 100)");
+  auto* o_sid = app.add_option("--status-id", status_id, "status message identifier (default 0x5A0)");
+  auto* o_did = app.add_option("--data-id", data_id, "status message E2E Data ID (default 0x05A0)");
+  auto* o_timeout = app.add_option("--timeout-ms", timeout_ms, "sensor time-out (default 500)");
+  auto* o_step = app.add_option("--step-ms", step_ms, "executive period (default 10)");
+  auto* o_fifo = app.add_option("--fifo", fifo, "SCHED_FIFO priority 1..99 (default: normal scheduling)");
+  auto* o_mlock = app.add_flag("--mlock", mlock, "lock memory (mlockall)");
+  auto* o_runtime = app.add_option("--max-runtime-s", max_runtime_s, "stop after this many seconds (tests)");
+  auto* o_quiet = app.add_flag("--quiet", quiet, "no state-change lines (counters still at exit)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  DaemonConfig cfg;
+  std::string error;
+  if (!config_file.empty() && !daemon::load_config_file(config_file, &cfg, &error)) {
+    std::fprintf(stderr, "lidarwxd: %s\n", error.c_str());
+    return 2;
+  }
+  if (o_udp->count() > 0 &&
+      !daemon::parse_address_port(udp, &cfg.udp_address, &cfg.udp_port)) {
+    return config_error("--udp", "must be ADDR:PORT with an IP literal, e.g. 0.0.0.0:2368");
+  }
+  if (o_sensor->count() > 0) cfg.sensor_address = sensor_address;
+  if (o_can->count() > 0) cfg.can_interface = can_if;
+  if (o_log->count() > 0) cfg.candump_log = candump;
+  if (o_model->count() > 0) cfg.model_file = model_file;
+  if (o_mode->count() > 0) cfg.return_mode = return_mode;
+  if (o_cycle->count() > 0) cfg.cycle_ms = cycle_ms;
+  if (o_sid->count() > 0) cfg.status_id = status_id;
+  if (o_did->count() > 0) cfg.status_data_id = data_id;
+  if (o_timeout->count() > 0) cfg.timeout_ms = timeout_ms;
+  if (o_step->count() > 0) cfg.step_ms = step_ms;
+  if (o_fifo->count() > 0) cfg.fifo_priority = fifo;
+  if (o_mlock->count() > 0) cfg.mlock = mlock;
+  if (o_runtime->count() > 0) cfg.max_runtime_s = max_runtime_s;
+  if (o_quiet->count() > 0) cfg.quiet = quiet;
+  if (!daemon::validate_config(cfg, &error)) {
+    return config_error("command line", error);
+  }
+  if (cfg.can_interface.empty() && cfg.candump_log.empty()) {
+    return config_error(config_file.empty() ? "command line" : config_file,
+                        "can.interface: give --can IFACE and/or --candump-log FILE");
+  }
+
+  // The model: the shipped one for the return mode, or a file checked against its identity.
+  const bool dual = cfg.return_mode == "dual";
+  const ModelIdentity identity =
+      dual ? models::kVlp16DualIdentity : models::kVlp16StrongestIdentity;
+  static LinearWeatherModel loaded{};
+  const LinearWeatherModel* model = dual ? &models::kVlp16Dual : &models::kVlp16Strongest;
+  if (!cfg.model_file.empty()) {
+    std::ifstream in(cfg.model_file, std::ios::binary);
+    if (!in) {
+      return config_error(cfg.model_file, "model.file: cannot open");
+    }
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                          std::istreambuf_iterator<char>());
+    const ModelCheck check = parse_model(bytes.data(), bytes.size(), identity, &loaded);
+    if (check != ModelCheck::ok) {
+      return config_error(cfg.model_file, std::string("model.file: ") + to_string(check) +
+                                              " (for return mode " + cfg.return_mode + ")");
+    }
+    model = &loaded;
+  }
+  CyclicTaskConfig task_cfg = daemon::task_config(cfg);
+  task_cfg.pipeline.roi = identity.roi;
+  task_cfg.pipeline.dual_counting = identity.dual_counting;
+  task_cfg.host_time_offset_us =
+      host::clock_now_us(CLOCK_REALTIME) - host::clock_now_us(CLOCK_MONOTONIC);
+  static CyclicTask task;
+  if (task.configure(task_cfg, model, identity) != Status::ok) {
+    return config_error("command line", "task configuration rejected");
+  }
+
+  // I/O.
+  host::UdpSourceConfig udp_cfg;
+  udp_cfg.bind_address = cfg.udp_address;
+  udp_cfg.port = cfg.udp_port;
+  udp_cfg.source_address = cfg.sensor_address;
+  udp_cfg.receive_buffer_bytes = static_cast<int>(cfg.receive_buffer_bytes);
+  std::unique_ptr<host::UdpPacketSource> source = host::UdpPacketSource::open(udp_cfg, &error);
+  if (!source) {
+    std::fprintf(stderr, "lidarwxd: %s\n", error.c_str());
+    return 1;
+  }
+  std::unique_ptr<host::SocketCanSink> can;
+  if (!cfg.can_interface.empty()) {
+    host::SocketCanConfig can_cfg;
+    can_cfg.interface = cfg.can_interface;
+    can = host::SocketCanSink::open(can_cfg, &error);
+    if (!can) {
+      std::fprintf(stderr, "lidarwxd: %s\n", error.c_str());
+      return 1;
+    }
+  }
+  std::unique_ptr<host::CandumpLogSink> log;
+  if (!cfg.candump_log.empty()) {
+    log = host::CandumpLogSink::open(cfg.candump_log,
+                                     cfg.can_interface.empty() ? "can0" : cfg.can_interface,
+                                     host::posix_clock_us(CLOCK_REALTIME), &error);
+    if (!log) {
+      std::fprintf(stderr, "lidarwxd: %s\n", error.c_str());
+      return 1;
+    }
+  }
+  FanoutSink sink(can.get(), log.get());
+
+  host::ExecutiveConfig exec_cfg;
+  exec_cfg.period_us = cfg.step_ms * 1000;
+  exec_cfg.fifo_priority = static_cast<int>(cfg.fifo_priority);
+  exec_cfg.lock_memory = cfg.mlock;
+  std::unique_ptr<host::CyclicExecutive> exec = host::CyclicExecutive::create(exec_cfg, &error);
+  if (!exec || !exec->watch(source->fd(), &error)) {
+    std::fprintf(stderr, "lidarwxd: executive: %s\n", error.c_str());
+    return 1;
+  }
+  for (const std::string& w : exec->warnings()) {
+    std::fprintf(stderr, "lidarwxd: warning: %s\n", w.c_str());
+  }
+  std::fprintf(stderr, "lidarwxd: listening on %s:%u, model %s %s, status 0x%" PRIX64
+               " every %" PRId64 " ms, time-out %" PRId64 " ms\n",
+               cfg.udp_address.c_str(), source->port(),
+               cfg.model_file.empty() ? "shipped" : cfg.model_file.c_str(),
+               cfg.return_mode.c_str(), static_cast<std::uint64_t>(cfg.status_id),
+               cfg.cycle_ms, cfg.timeout_ms);
+
+  const MonotonicUs start = host::monotonic_now_us();
+  const MonotonicUs end = cfg.max_runtime_s > 0
+                              ? start + static_cast<MonotonicUs>(cfg.max_runtime_s * 1e6)
+                              : 0;
+  std::uint64_t misses_reported = 0;
+  bool first = true;
+  WeatherStatus last{};
+  host::CyclicExecutive* executive = exec.get();
+  const bool ok = exec->run(
+      [&](MonotonicUs now) {
+        const std::uint64_t misses = executive->stats().deadline_misses;
+        if (misses > misses_reported) {
+          task.note_deadline_miss(static_cast<std::uint32_t>(misses - misses_reported));
+          misses_reported = misses;
+        }
+        task.step(now, *source, sink);
+        if (can) {
+          can->poll_errors();
+        }
+        const WeatherStatus& s = task.status();
+        if (!cfg.quiet && (first || s.state != last.state || s.valid != last.valid ||
+                           s.weather != last.weather)) {
+          const StatusSignals sig = status_signals(s);
+          std::fprintf(stderr, "lidarwxd: %.3f s state=%s weather=%s confidence=%s%.1f%s\n",
+                       static_cast<double>(now - start) / 1e6, to_string(s.state),
+                       s.valid ? to_string(s.weather) : "n/a", "",
+                       s.valid ? sig.confidence_half_percent / 2.0 : 0.0, s.valid ? "%" : " (n/a)");
+        }
+        first = false;
+        last = s;
+        if (end != 0 && now >= end) {
+          executive->request_stop();
+        }
+      },
+      &error);
+  if (!ok) {
+    std::fprintf(stderr, "lidarwxd: executive: %s\n", error.c_str());
+  }
+  std::fprintf(stderr, "lidarwxd: stopping (%s) after %.3f s\n",
+               exec->stats().stop_signal != 0 ? strsignal(exec->stats().stop_signal)
+                                              : "max runtime",
+               static_cast<double>(host::monotonic_now_us() - start) / 1e6);
+  print_counters(*source, task, can.get(), log.get(), *exec);
+  return ok ? 0 : 1;
+}
