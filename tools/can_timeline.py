@@ -1,0 +1,123 @@
+#!/usr/bin/python3
+"""Decodes a candump log of lidarwx frames with docs/lidarwx.dbc (canmatrix, python-can)
+and prints a readable timeline of the weather status: one line per change of state,
+weather or valid flag (or every frame with --all), with the E2E check of each frame.
+
+Usage: can_timeline.py LOG [--dbc docs/lidarwx.dbc] [--all] [--t0 EPOCH_S]
+Importable: decode_log(log, dbc) -> list of status dicts, diagnostics dicts.
+"""
+import argparse
+import os
+import sys
+
+import logging
+
+logging.getLogger("canmatrix").setLevel(logging.ERROR)
+import can  # noqa: E402
+import canmatrix  # noqa: E402
+import canmatrix.formats  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DEFAULT_DBC = os.path.join(HERE, "..", "docs", "lidarwx.dbc")
+
+
+def crc8_j1850_p1(data_id_bytes, payload_without_crc):
+    """E2E Profile 1 CRC: polynomial 0x1D, start 0x00, no final XOR (docs/can.md)."""
+    crc = 0
+    for byte in list(data_id_bytes) + list(payload_without_crc):
+        crc ^= byte
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+    return crc
+
+
+def e2e_crc(frame, db, data, counter):
+    """The expected CRC from the DBC's E2E attributes alone."""
+    data_id = int(frame.attribute("E2E_DataID", db))
+    mode = frame.attribute("E2E_DataIDMode", db)
+    crc_signal = frame.signal_by_name(frame.attribute("E2E_CRCSignal", db))
+    lo, hi = data_id & 0xFF, data_id >> 8
+    ids = {"BOTH": [lo, hi], "ALT": [lo if counter % 2 == 0 else hi], "LOW": [lo],
+           "NIBBLE": [lo, 0]}[mode]
+    crc_byte = crc_signal.start_bit // 8
+    return crc8_j1850_p1(ids, [b for i, b in enumerate(data) if i != crc_byte])
+
+
+def named(frame, decoded, name):
+    """Value-table name of a raw value (canmatrix looks them up with the physical value)."""
+    return frame.signal_by_name(name).values.get(decoded[name].raw_value)
+
+
+def decode_log(log, dbc=DEFAULT_DBC):
+    db = canmatrix.formats.loadp_flat(dbc)
+    status = db.frame_by_name("LidarWxStatus")
+    diag = db.frame_by_name("LidarWxDiag")
+    sid, did = status.arbitration_id.id, diag.arbitration_id.id
+    out_status, out_diag = [], []
+    for m in can.CanutilsLogReader(log):
+        data = bytes(m.data)
+        if m.arbitration_id == sid and len(data) == 8:
+            d = status.decode(data)
+            raw = {k: v.raw_value for k, v in d.items()}
+            counter = raw["WxStatus_AliveCounter"]
+            out_status.append({
+                "t": m.timestamp, "data": data, "counter": counter,
+                "crc_ok": raw["WxStatus_CRC"] == e2e_crc(status, db, data, counter),
+                "state": named(status, d, "SystemState"),
+                "weather": named(status, d, "WeatherClass") or str(raw["WeatherClass"]),
+                "valid": raw["WeatherValid"] == 1,
+                "confidence": None if raw["WeatherConfidence"] == 255
+                else raw["WeatherConfidence"] / 2.0,
+                "mor": None if raw["VisibilityMor"] == 65535 else raw["VisibilityMor"],
+                "rain": None if raw["RainRate"] == 4095 else raw["RainRate"] / 10.0,
+                "raw": raw,
+            })
+        elif m.arbitration_id == did and len(data) == 8:
+            d = diag.decode(data)
+            raw = {k: v.raw_value for k, v in d.items()}
+            counter = raw.get("WxDiag_AliveCounter", (data[1] & 0x0F))
+            out_diag.append({"t": m.timestamp, "data": data, "counter": counter,
+                             "crc_ok": data[0] == e2e_crc(diag, db, data, counter),
+                             "page": data[2],
+                             "v16a": data[3] | data[4] << 8, "v16b": data[5] | data[6] << 8,
+                             "v8": data[7]})
+    return out_status, out_diag
+
+
+def fmt(v, unit, spec="{:.1f}"):
+    return "-" if v is None else spec.format(v) + unit
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("log")
+    ap.add_argument("--dbc", default=DEFAULT_DBC)
+    ap.add_argument("--all", action="store_true", help="every status frame, not only changes")
+    ap.add_argument("--t0", type=float, default=None, help="time origin (epoch s); default: first frame")
+    a = ap.parse_args()
+    frames, diag = decode_log(a.log, a.dbc)
+    if not frames:
+        print("no status frames in", a.log)
+        return 1
+    t0 = a.t0 if a.t0 is not None else frames[0]["t"]
+    print(f"{'time_s':>7}  {'state':<14} {'weather':<13} {'confidence':>10} {'MOR':>8} "
+          f"{'rain':>10}  E2E")
+    last = None
+    bad = sum(1 for f in frames if not f["crc_ok"])
+    for i, f in enumerate(frames):
+        key = (f["state"], f["weather"], f["valid"])
+        if a.all or key != last or i == len(frames) - 1:
+            print(f"{f['t'] - t0:7.2f}  {f['state']:<14} {f['weather']:<13} "
+                  f"{fmt(f['confidence'], ' %'):>10} {fmt(f['mor'], ' m', '{:.0f}'):>8} "
+                  f"{fmt(f['rain'], ' mm/h'):>10}  {'ok' if f['crc_ok'] else 'BAD CRC'}")
+        last = key
+    gaps = sum(1 for p, q in zip(frames, frames[1:]) if (p["counter"] + 1) % 15 != q["counter"])
+    span = frames[-1]["t"] - frames[0]["t"]
+    print(f"{len(frames)} status frames over {span:.1f} s "
+          f"(mean cycle {1000 * span / max(1, len(frames) - 1):.1f} ms), {bad} bad CRC, "
+          f"{gaps} alive-counter gaps; {len(diag)} diagnostics frames")
+    return 0 if bad == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
