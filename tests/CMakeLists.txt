@@ -181,3 +181,12 @@ if(NOT CMAKE_CROSSCOMPILING)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_replay.py
             $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR})
 endif()
+
+# lidarwxd end to end on loopback: simulated weather replayed over UDP, the candump log
+# decoded with the DBC (E2E, counters, cycle, hysteresis), time-out, packet loss, a flood.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME daemon_loopback
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/test_daemon_loopback.py
+            $<TARGET_FILE:lidarwxd> $<TARGET_FILE:lidarwx>)
+  set_tests_properties(daemon_loopback PROPERTIES TIMEOUT 180 RESOURCE_LOCK udp_timing)
+endif()

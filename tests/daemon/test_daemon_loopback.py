@@ -1,0 +1,274 @@
+#!/usr/bin/python3
+"""lidarwxd end to end on loopback: simulated weather recordings replayed over UDP with
+`lidarwx replay`, the daemon writing a candump log, the log decoded with docs/lidarwx.dbc.
+
+Usage: test_daemon_loopback.py LIDARWXD LIDARWX [CASE...]
+Cases: weather, timeout, loss, flood (default: all).
+Expected behaviour comes from docs/can.md, docs/daemon.md and weather_status.hpp.
+"""
+import os
+import random
+import re
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+import can_timeline  # noqa: E402
+import pcap_concat  # noqa: E402
+
+DBC = os.path.join(ROOT, "docs", "lidarwx.dbc")
+FAILURES = []
+
+
+def check(cond, msg):
+    print(("ok   " if cond else "FAIL ") + msg, flush=True)
+    if not cond:
+        FAILURES.append(msg)
+
+
+class Daemon:
+    def __init__(self, exe, work, name, extra=()):
+        self.log = os.path.join(work, name + ".candump")
+        self.err_path = os.path.join(work, name + ".stderr")
+        self.err = open(self.err_path, "w")
+        self.proc = subprocess.Popen([exe, "--udp", "127.0.0.1:0", "--candump-log", self.log,
+                                      "--max-runtime-s", "120", *extra],
+                                     stderr=self.err)
+        deadline = time.time() + 5
+        self.port = None
+        while time.time() < deadline and self.port is None:
+            m = re.search(r"listening on [0-9.]+:(\d+)", open(self.err_path).read())
+            if m:
+                self.port = int(m.group(1))
+            time.sleep(0.02)
+        if self.port is None:
+            raise RuntimeError("lidarwxd did not start: " + open(self.err_path).read())
+
+    def stop(self):
+        self.proc.send_signal(signal.SIGTERM)
+        rc = self.proc.wait(timeout=10)
+        self.err.close()
+        text = open(self.err_path).read()
+        counters = {}
+        for group, body in re.findall(r"^lidarwxd: (udp|decode|task|candump_log|executive): (.*)$",
+                                      text, re.M):
+            for k, v in re.findall(r"(\w+)=(-?\d+)", body):
+                counters[group + "." + k] = int(v)
+        return rc, text, counters
+
+
+def simulate(lidarwx, work, name, weather, frames, seed):
+    out = os.path.join(work, name + ".pcap")
+    subprocess.run([lidarwx, "simulate", "--scene", "empty_road", "--frames", str(frames),
+                    *weather, "--return-mode", "dual", "--seed", str(seed), "--out", out],
+                   check=True, capture_output=True)
+    return out
+
+
+def replay(lidarwx, path, port, speed=1.0, wait=True):
+    args = [lidarwx, "replay", path, "--to", f"127.0.0.1:{port}", "--speed", str(speed)]
+    if wait:
+        subprocess.run(args, check=True, capture_output=True)
+        return None
+    return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def common_frame_checks(frames, label):
+    check(len(frames) > 5, f"{label}: status frames in the log ({len(frames)})")
+    check(all(f["crc_ok"] for f in frames), f"{label}: every status frame's E2E CRC (DBC Data ID)")
+    gaps = [(p["counter"], q["counter"]) for p, q in zip(frames, frames[1:])
+            if (p["counter"] + 1) % 15 != q["counter"]]
+    check(not gaps and all(f["counter"] < 15 for f in frames),
+          f"{label}: alive counter +1 mod 15 without gaps {gaps[:3]}")
+    dts = [q["t"] - p["t"] for p, q in zip(frames, frames[1:])]
+    mean = sum(dts) / len(dts)
+    check(0.098 <= mean <= 0.102 and all(0.075 <= d <= 0.125 for d in dts),
+          f"{label}: cycle 100 ms (mean {mean * 1000:.1f} ms, min {min(dts) * 1000:.1f}, "
+          f"max {max(dts) * 1000:.1f})")
+    not_valid = [f for f in frames if not f["valid"]]
+    check(all(f["weather"] == "NotAvailable" and f["confidence"] is None and f["mor"] is None
+              and f["rain"] is None for f in not_valid),
+          f"{label}: weather signals NotAvailable whenever WeatherValid is 0 ({len(not_valid)} frames)")
+
+
+def case_weather(lidarwxd, lidarwx, work):
+    clear = simulate(lidarwx, work, "clear", ["--clear"], 15, 1)
+    fog = simulate(lidarwx, work, "fog", ["--fog", "30"], 25, 2)
+    joined = os.path.join(work, "clear_fog.pcap")
+    header, recs, segments = pcap_concat.concat([clear, fog])
+    pcap_concat.write_pcap(joined, header, recs)
+    fog_start = segments[1][1] / 1e6
+    d = Daemon(lidarwxd, work, "weather")
+    t_replay = time.time()
+    replay(lidarwx, joined, d.port, speed=1.0)
+    time.sleep(0.3)
+    rc, text, c = d.stop()
+    check(rc == 0, f"weather: daemon exits 0 on SIGTERM (rc {rc})")
+    frames, diag = can_timeline.decode_log(d.log, DBC)
+    common_frame_checks(frames, "weather")
+    check(all(f["crc_ok"] for f in diag) and len(diag) > 5, "weather: diagnostics frames' E2E CRC")
+    first_valid = next((i for i, f in enumerate(frames) if f["state"] == "Valid"), None)
+    check(first_valid is not None, "weather: the state reaches Valid")
+    if first_valid is None:
+        return
+    check(all(f["state"] in ("Init", "SensorTimeout") for f in frames[:first_valid]),
+          "weather: only Init / SensorTimeout before the first complete frame")
+    # Class sequence over the valid frames: changes no faster than the hysteresis allows
+    # (at least enter_frames = 3 frames of 100 ms between two changes).
+    valid = [f for f in frames if f["valid"]]
+    changes = [(q["t"], q["weather"]) for p, q in zip(valid, valid[1:]) if p["weather"] != q["weather"]]
+    spacing = [b[0] - a[0] for a, b in zip(changes, changes[1:])]
+    check(all(s >= 0.25 for s in spacing), f"weather: class changes spaced by >= 3 frames {spacing}")
+    check(valid[0]["weather"] == "Clear", f"weather: starts Clear ({valid[0]['weather']})")
+    fog_frames = [f for f in valid if f["weather"] == "Fog"]
+    check(bool(fog_frames), "weather: the fog segment is reported as Fog")
+    if fog_frames:
+        latency = fog_frames[0]["t"] - (t_replay + fog_start)
+        # >= 3 complete fog frames (300 ms, minus replay start slack); <= 3 frames + the
+        # frame in progress + one status cycle + step and replay slack.
+        check(0.2 <= latency <= 0.65, f"weather: Fog entry latency {latency * 1000:.0f} ms "
+                                      f"(3-frame hysteresis: 0.2..0.65 s)")
+        check(all(f["weather"] == "Fog" for f in valid if f["t"] >= fog_frames[0]["t"]),
+              "weather: stays Fog to the end (leave needs 30 frames)")
+        check(all(f["mor"] is not None and 10 <= f["mor"] <= 100 for f in fog_frames),
+              f"weather: MOR available in Fog, near 30 m ({fog_frames[-1]['mor']} m)")
+    check(c.get("task.frames_classified", 0) >= 35,
+          f"weather: frames classified ({c.get('task.frames_classified')})")
+    check(c.get("task.status_frames_sent") == len(frames),
+          f"weather: status frames counted = logged ({c.get('task.status_frames_sent')} vs {len(frames)})")
+    check(c.get("udp.received") == len(recs) and c.get("decode.data_packets") == len(recs),
+          f"weather: every packet received and decoded ({c.get('udp.received')} of {len(recs)})")
+    for group in ("udp.", "decode.", "task.", "candump_log.", "executive."):
+        check(any(k.startswith(group) for k in c), f"weather: exit counters include {group}*")
+
+
+def case_timeout(lidarwxd, lidarwx, work):
+    clear = simulate(lidarwx, work, "clear_long", ["--clear"], 40, 3)
+    d = Daemon(lidarwxd, work, "timeout", ["--timeout-ms", "300"])
+    rp = replay(lidarwx, clear, d.port, speed=1.0, wait=False)
+    time.sleep(1.5)
+    rp.send_signal(signal.SIGKILL)  # the sensor stops mid-recording
+    rp.wait()
+    t_stop = time.time()
+    time.sleep(1.0)
+    rc, text, c = d.stop()
+    frames, _ = can_timeline.decode_log(d.log, DBC)
+    common_frame_checks(frames, "timeout")
+    before = [f for f in frames if f["t"] < t_stop - 0.05]
+    check(any(f["state"] == "Valid" for f in before), "timeout: Valid while packets flow")
+    after = [f for f in frames if f["t"] >= t_stop - 0.05]
+    first_to = next((f for f in after if f["state"] == "SensorTimeout"), None)
+    check(first_to is not None, "timeout: SensorTimeout after the packets stop")
+    if first_to:
+        dt = first_to["t"] - t_stop
+        # timeout 300 ms + one status cycle (100 ms) + step and scheduling slack.
+        check(0.2 <= dt <= 0.3 + 0.1 + 0.03,
+              f"timeout: SensorTimeout {dt * 1000:.0f} ms after the stop (timeout 300 + 1 cycle)")
+        check(all(f["state"] == "SensorTimeout" for f in after if f["t"] >= first_to["t"]),
+              "timeout: stays SensorTimeout")
+
+
+def case_loss(lidarwxd, lidarwx, work):
+    clear = simulate(lidarwx, work, "clear_a", ["--clear"], 15, 4)
+    clear2 = simulate(lidarwx, work, "clear_b", ["--clear"], 25, 5)
+    header, recs, segments = pcap_concat.concat([clear, clear2])
+    start_b = segments[1][1]
+    lossy = pcap_concat.drop(recs, 0.2, start_b, 10**12, seed=7)
+    path = os.path.join(work, "lossy.pcap")
+    pcap_concat.write_pcap(path, header, lossy)
+    kept_b = len(lossy) - segments[0][3]
+    check(0.15 < 1 - kept_b / segments[1][3] < 0.25,
+          "loss: about 20 % of the second segment's packets dropped")
+    d = Daemon(lidarwxd, work, "loss")
+    t_replay = time.time()
+    replay(lidarwx, path, d.port, speed=1.0)
+    rc, text, c = d.stop()
+    frames, diag = can_timeline.decode_log(d.log, DBC)
+    common_frame_checks(frames, "loss")
+    t_loss = t_replay + start_b / 1e6
+    degraded = [f for f in frames if f["state"] == "DegradedInput"]
+    check(bool(degraded), "loss: DegradedInput appears with 20 % packet loss")
+    check(all(f["t"] >= t_loss for f in degraded), "loss: ... only after the loss starts")
+    check(all(f["valid"] for f in degraded), "loss: WeatherValid stays 1 in DegradedInput")
+    if degraded:
+        t0, t1 = degraded[0]["t"], degraded[-1]["t"]
+        classified = [x["v16a"] for x in diag if x["page"] == 2 and t0 <= x["t"] <= t1 + 0.05]
+        check(len(classified) >= 2 and classified[-1] > classified[0],
+              f"loss: FramesClassified (diag page 2) increases during DegradedInput {classified}")
+    check(c.get("decode.missing_packets", 0) > 0.1 * segments[1][3],
+          f"loss: missing packets counted ({c.get('decode.missing_packets')})")
+
+
+def rss_kib(pid):
+    for line in open(f"/proc/{pid}/status"):
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    return -1
+
+
+def case_flood(lidarwxd, lidarwx, work):
+    d = Daemon(lidarwxd, work, "flood")
+    rng = random.Random(11)
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    # Warm-up: a few hundred so every buffer the daemon ever touches is touched.
+    sizes = [0, 1, 5, 512, 1205, 1206, 1207, 1500, 2048, 2049, 4000, 9000]
+
+    def send(n):
+        sent = 0
+        for i in range(n):
+            size = rng.choice(sizes) if i % 3 else rng.randrange(0, 3000)
+            sock.sendto(rng.randbytes(size), ("127.0.0.1", d.port))
+            sent += 1
+            if i % 200 == 199:
+                time.sleep(0.004)  # ~40k/s: stays below the socket buffer
+        return sent
+
+    send(500)
+    time.sleep(0.3)
+    rss0 = rss_kib(d.proc.pid)
+    t0 = time.time()
+    n = send(20000)
+    flood_s = time.time() - t0
+    time.sleep(0.5)
+    rss1 = rss_kib(d.proc.pid)
+    alive = d.proc.poll() is None
+    rc, text, c = d.stop()
+    total = n + 500
+    check(alive and rc == 0, f"flood: daemon alive after {n} datagrams in {flood_s:.2f} s, exit 0")
+    check(rss1 - rss0 <= 256, f"flood: RSS {rss0} -> {rss1} KiB (growth <= 256 KiB)")
+    seen = c.get("udp.received", 0) + c.get("udp.dropped_oversize", 0) + c.get("udp.dropped_short", 0)
+    check(seen >= 0.99 * total, f"flood: datagrams accounted for in the exit counters ({seen} of {total})")
+    check(c.get("udp.dropped_oversize", 0) > 0 and c.get("udp.dropped_short", 0) > 0,
+          f"flood: oversize ({c.get('udp.dropped_oversize')}) and empty ({c.get('udp.dropped_short')}) counted")
+    check(c.get("decode.wrong_size", 0) > 0 and c.get("decode.datagrams") == c.get("udp.received"),
+          f"flood: wrong sizes counted by the decoder ({c.get('decode.wrong_size')})")
+    check(c.get("decode.data_packets", 0) + c.get("decode.wrong_size", 0) +
+          c.get("decode.position_packets", 0) <= c.get("decode.datagrams", 0),
+          "flood: decode counters consistent")
+    frames, _ = can_timeline.decode_log(d.log, DBC)
+    check(len(frames) > 5 and all(f["crc_ok"] for f in frames) and not any(f["valid"] for f in frames),
+          "flood: status frames keep coming, never valid weather from garbage")
+
+
+def main():
+    lidarwxd, lidarwx = sys.argv[1], sys.argv[2]
+    cases = sys.argv[3:] or ["weather", "timeout", "loss", "flood"]
+    with tempfile.TemporaryDirectory() as work:
+        for name in cases:
+            print(f"--- {name}", flush=True)
+            globals()["case_" + name](lidarwxd, lidarwx, work)
+    if FAILURES:
+        print(f"{len(FAILURES)} check(s) failed")
+        return 1
+    print("all checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
