@@ -1,45 +1,69 @@
 #!/usr/bin/env bash
-# The main job: build lidarwx and run a bundled real VLP-16 recording through the real
-# pipeline, printing the per-frame ROI weather features.
-# Usage: tools/demo.sh [RECORDING]   (default: tests/data/einride_strongest_400pkts.bin)
+# The main job: build lidarwx and its daemon, prepare a recording with simulated weather
+# segments (clear -> fog -> rain -> clear), run lidarwxd on it over UDP exactly as in a
+# vehicle, and print the weather status timeline decoded from the CAN log with the DBC.
+# Usage: tools/demo.sh [--speed X]   (default 2: the 10.5 s recording replays in ~5 s)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
+speed=2
+[[ ${1:-} == --speed && -n ${2:-} ]] && speed="$2"
 
 tools/install-deps.sh
 cmake --preset release >/dev/null
-cmake --build --preset release --target lidarwx -j "$(nproc)" >/dev/null
+cmake --build --preset release --target lidarwx lidarwxd -j "$(nproc)" >/dev/null
+bin=build/release/tools
+start_s=$(date +%s.%N)
 
-recording="${1:-tests/data/einride_strongest_400pkts.bin}"
-echo "Recording: $recording (real clear-weather VLP-16 data, see tests/data/NOTICE)"
-echo "Region of interest: 0 <= x <= 20 m, |y| <= 1.5 m; one row per revolution."
-echo
-# A readable subset of the columns; the CSV has all of them.
-show() {
-  build/release/tools/lidarwx features "$1" --format csv 2>/dev/null | awk -F, '
-  NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i
-            printf "%5s %17s %8s %7s %7s %9s %9s %9s %9s %8s %8s %8s\n", "frame", "start_time_s",
-                   "complete", "N1", "N2", "mean_r1_m", "mean_r_m", "mean_int", "var_int",
-                   "eig_x", "eig_y", "eig_z"; next }
-  { printf "%5s %17s %8s %7s %7s %9.3f %9.3f %9.2f %9.2f %8.4f %8.4f %8.4f\n", $col["frame"],
-           $col["start_time"], ($col["complete"] == 1 ? "yes" : "no"), $col["n_echo1"],
-           $col["n_echo2"], $col["mean_r_echo1"], $col["mean_r"], $col["mean_intensity"],
-           $col["var_intensity"], $col["eig_x"], $col["eig_y"], $col["eig_z"] }'
-}
-show "$recording"
-echo
-echo "Frames marked 'no' are the partial first and last revolutions of the recording."
+work="$(mktemp -d)"
+trap 'kill "${daemon_pid:-}" 2>/dev/null || true; rm -rf "$work"' EXIT
 
-# The same recording with simulated fog (MOR 30 m) as a dual-return stream.
-foggy="$(mktemp -d)/fog30.pcap"
-build/release/tools/lidarwx simulate --in "$recording" --fog 30 --seed 1 --out "$foggy" 2>/dev/null
+# A ray-cast empty road (docs/scenes.md) rather than the bundled 0.5 s real recording:
+# long enough for the hysteresis (enter 3 frames, switch 10, leave 30) to show.
+echo "Preparing a recording: empty road, dual return, 10 Hz (docs/simulation.md):"
+segments=("clear:15:--clear" "fog:25:--fog 40" "rain:25:--rain 25" "clear:40:--clear")
+parts=()
+seed=1
+for s in "${segments[@]}"; do
+  IFS=: read -r name frames weather <<<"$s"
+  out="$work/$seed-$name.pcap"
+  # shellcheck disable=SC2086
+  "$bin/lidarwx" simulate --scene empty_road --frames "$frames" $weather --return-mode dual \
+    --seed "$seed" --out "$out" >/dev/null 2>&1
+  parts+=("$out")
+  seed=$((seed + 1))
+done
+/usr/bin/python3 tools/pcap_concat.py --out "$work/weather.pcap" "${parts[@]}" |
+  awk -v sp="$speed" '{ n = split($2, p, "/"); sub(/^[0-9]+-/, "", p[n]); sub(/\.pcap$/, "", p[n]);
+    printf "  %-5s  recording %5.2f .. %5.2f s  (replayed at speed %s: %5.2f .. %5.2f s)\n",
+    p[n], $3, $4, sp, $3 / sp, $4 / sp }'
+
 echo
-echo "The same recording in simulated fog, MOR 30 m, dual return (docs/simulation.md):"
+echo "Running: lidarwxd --udp 127.0.0.1:0 --candump-log can.log, replay at speed $speed"
+"$bin/lidarwxd" --udp 127.0.0.1:0 --candump-log "$work/can.log" --quiet 2>"$work/daemon.err" &
+daemon_pid=$!
+port=""
+for _ in $(seq 100); do
+  port="$(sed -n 's/.*listening on [0-9.]*:\([0-9]*\).*/\1/p' "$work/daemon.err")"
+  [[ -n $port ]] && break
+  sleep 0.05
+done
+[[ -n $port ]] || { cat "$work/daemon.err"; exit 1; }
+t0=$(date +%s.%N)
+"$bin/lidarwx" replay "$work/weather.pcap" --to "127.0.0.1:$port" --speed "$speed" 2>&1 |
+  sed -n 's/^replay: sent/  replay: sent/p'
+sleep 0.8  # the sensor time-out after the end of the stream
+kill -TERM "$daemon_pid"
+wait "$daemon_pid" || true
+daemon_pid=""
+
 echo
-show "$foggy"
+echo "Weather status on CAN (0x5A0 LidarWxStatus, decoded with docs/lidarwx.dbc; time from"
+echo "the replay start; one line per change):"
 echo
-echo "In fog: more near returns (N1, N2: fog backscatter in front of the near structure),"
-echo "a lower mean intensity, and a lower intensity variance, as the paper saw in its fog chamber."
-rm -rf "$(dirname "$foggy")"
+/usr/bin/python3 tools/can_timeline.py "$work/can.log" --t0 "$t0"
 echo
-echo "Full table with all 16 features: build/release/tools/lidarwx features $recording --format csv"
+echo "Daemon counters at exit:"
+grep -E '^lidarwxd: (udp|task|executive):' "$work/daemon.err" | cut -c1-150 | sed 's/^/  /'
+printf '\nDemo run took %.1f s after the build. Daemon: docs/daemon.md; CAN contract: docs/can.md.\n' \
+  "$(awk -v a="$start_s" -v b="$(date +%s.%N)" 'BEGIN { print b - a }')"
