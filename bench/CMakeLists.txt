@@ -45,3 +45,9 @@ lidarwx_host_flags(lidarwx_bench_simulation)
 add_executable(lidarwx_bench_weather bench_weather.cpp)
 target_link_libraries(lidarwx_bench_weather PRIVATE lidarwx_sim)
 lidarwx_host_flags(lidarwx_bench_weather)
+
+# The daemon's cycle: CyclicTask::step() duration and packet-to-CAN latency at frame end
+# (plain program, prints p50/p99/max). CPU use of the real daemon: tools/bench-daemon.sh.
+add_executable(lidarwx_bench_cyclic_task bench_cyclic_task.cpp)
+target_link_libraries(lidarwx_bench_cyclic_task PRIVATE lidarwx_bench_cases)
+lidarwx_host_flags(lidarwx_bench_cyclic_task)

@@ -190,3 +190,22 @@ if(NOT CMAKE_CROSSCOMPILING)
             $<TARGET_FILE:lidarwxd> $<TARGET_FILE:lidarwx>)
   set_tests_properties(daemon_loopback PROPERTIES TIMEOUT 180 RESOURCE_LOCK udp_timing)
 endif()
+
+# lidarwxd inside the QEMU VM on vcan0: static daemon, static UDP sender, static CAN reader
+# that checks E2E CRC, alive counters, cycle and WeatherValid of the status frames.
+if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_executable(udp_payload_sender vm/udp_payload_sender.cpp)
+  target_link_options(udp_payload_sender PRIVATE -static)
+  lidarwx_host_flags(udp_payload_sender)
+  add_executable(can_status_reader vm/can_status_reader.cpp)
+  target_link_options(can_status_reader PRIVATE -static)
+  lidarwx_host_flags(can_status_reader)
+  add_test(NAME vm_daemon_vcan
+    COMMAND ${PROJECT_SOURCE_DIR}/tools/vm/run-vcan-test.sh
+            $<TARGET_FILE:lidarwxd_static> $<TARGET_FILE:udp_payload_sender>
+            $<TARGET_FILE:can_status_reader> ${CMAKE_CURRENT_SOURCE_DIR}/vm/daemon_vcan.sh
+            ${LIDARWX_TEST_DATA_DIR}/einride_strongest_400pkts.bin
+            -- sh daemon_vcan.sh)
+  set_tests_properties(vm_daemon_vcan PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK qemu_vm)
+endif()
