@@ -6,7 +6,8 @@
 //     closes a frame to the hand-over of the first status frame carrying it to the sink
 //     (the wait for the 100 ms status slot dominates; the compute part is the step time),
 //     plus the wall time of that hand-over step.
-// Usage: lidarwx_bench_cyclic_task [SECONDS_OF_STREAM]   (default 60)
+// Usage: lidarwx_bench_cyclic_task [SECONDS_OF_STREAM [CASE]]   (default 60 dense_full;
+// dense_roi: every return in the ROI, the worst case per packet, frames never cut)
 #include <time.h>
 
 #include <algorithm>
@@ -82,7 +83,12 @@ Stats stats(std::vector<double> v) {
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 60.0;
   std::string error;
-  const bench::PacketSet set = bench::make_set(bench::Case::dense_full, "", &error);
+  bench::Case which = bench::Case::dense_full;
+  if (argc > 2 && (!bench::parse_case(argv[2], &which) || which == bench::Case::real)) {
+    std::fprintf(stderr, "bench: case must be dense_full or dense_roi (dual return)\n");
+    return 2;
+  }
+  const bench::PacketSet set = bench::make_set(which, "", &error);
   if (set.packets.empty()) {
     std::fprintf(stderr, "bench: %s\n", error.c_str());
     return 1;
@@ -125,9 +131,9 @@ int main(int argc, char** argv) {
     }
   }
   const TaskCounters& c = task.counters();
-  std::printf("CyclicTask::step, dual return 1508 packets/s, step 10 ms, %.0f s of stream, "
-              "%u frames, %u classified, %u status frames\n",
-              seconds, c.frames, c.frames_classified, c.status_frames_sent);
+  std::printf("CyclicTask::step, %s, dual return 1508 packets/s, step 10 ms, %.0f s of "
+              "stream, %u frames, %u classified, %u status frames\n",
+              bench::case_name(which), seconds, c.frames, c.frames_classified, c.status_frames_sent);
   const Stats a = stats(step_us), f = stats(frame_step_us), l = stats(latency_ms),
               h = stats(handover_step_us);
   std::printf("  step duration, all %zu steps:         p50 %7.1f us  p99 %7.1f us  max %7.1f us\n",
@@ -139,5 +145,10 @@ int main(int argc, char** argv) {
               l.p50, l.p99, l.max, latency_ms.size());
   std::printf("  ... compute part (the step handing the frame over): p50 %.1f us  p99 %.1f us  "
               "max %.1f us\n", h.p50, h.p99, h.max);
-  return c.frames_classified > 0 ? 0 : 1;
+  const DecodeCounters& d = task.decode_counters();
+  std::printf("  decode: %u datagrams, %u data packets, %u missing, %u incomplete frames, "
+              "%u timestamp regressions\n",
+              d.datagrams, d.data_packets, d.missing_packets, d.incomplete_frames,
+              d.timestamp_regressions);
+  return (c.frames_classified > 0 || which == bench::Case::dense_roi) && d.data_packets + 1000 >= d.datagrams ? 0 : 1;
 }
