@@ -3,7 +3,7 @@
 `lidarwx replay`, the daemon writing a candump log, the log decoded with docs/lidarwx.dbc.
 
 Usage: test_daemon_loopback.py LIDARWXD LIDARWX [CASE...]
-Cases: weather, timeout, loss, flood (default: all).
+Cases: config, weather, timeout, loss, flood (default: all).
 Expected behaviour comes from docs/can.md, docs/daemon.md and weather_status.hpp.
 """
 import os
@@ -256,9 +256,45 @@ def case_flood(lidarwxd, lidarwx, work):
           "flood: status frames keep coming, never valid weather from garbage")
 
 
+def case_config(lidarwxd, lidarwx, work):
+    def run(args, toml=None):
+        if toml is not None:
+            path = os.path.join(work, "config.toml")
+            open(path, "w").write(toml)
+            args = ["--config", path, *args]
+        r = subprocess.run([lidarwxd, *args], capture_output=True, text=True, timeout=10)
+        return r.returncode, r.stderr.strip().splitlines()
+
+    cases = [
+        ("[can]\nstatus_id = 0x800\n", [], "config.toml: can.status_id: must be 0..0x7FF"),
+        ("[can]\nstatus_idd = 1\n", [], "config.toml: can.status_idd: unknown key"),
+        ("[tracker]\ntimeout_ms = \"500\"\n", [], "config.toml: tracker.timeout_ms: must be an integer"),
+        ("[input]\nudp = \"localhost:2368\"\n", [], "config.toml: input.udp: must be ADDR:PORT"),
+        ("[can]\ncandump_log = \"-\"\n", ["--cycle-ms", "5"], "command line: can.cycle_ms: must be 10..10000"),
+        (None, ["--udp", "127.0.0.1:0"], "can.interface: give --can IFACE and/or --candump-log FILE"),
+        (None, ["--return-mode", "last", "--candump-log", "-"], "input.return_mode: must be dual or strongest"),
+    ]
+    for toml, args, want in cases:
+        rc, lines = run(args, toml)
+        check(rc == 2 and len(lines) == 1 and lines[0].startswith("lidarwxd: ") and want in lines[0],
+              f"config: {want!r} -> one line, exit 2 (got {rc}, {lines})")
+    # The example configuration parses: the run gets as far as opening can0 (exit 1, no
+    # configuration error), or runs if the host has a can0.
+    rc, lines = run(["--config", os.path.join(ROOT, "docs", "lidarwxd.example.toml"),
+                     "--udp", "127.0.0.1:0", "--max-runtime-s", "0.2"])
+    check(rc in (0, 1) and not any("config" in l for l in lines),
+          f"config: docs/lidarwxd.example.toml is accepted (rc {rc}, {lines[:1]})")
+    # A file value is overridden by the command line.
+    rc, lines = run(["--status-id", "0x123", "--candump-log", os.path.join(work, "o.log"),
+                     "--udp", "127.0.0.1:0", "--max-runtime-s", "0.35"],
+                    "[can]\nstatus_id = 0x5A0\ncycle_ms = 100\n")
+    ids = {l.split()[2].split("#")[0] for l in open(os.path.join(work, "o.log"))}
+    check(rc == 0 and ids == {"123", "5A1"}, f"config: --status-id overrides the file ({ids})")
+
+
 def main():
     lidarwxd, lidarwx = sys.argv[1], sys.argv[2]
-    cases = sys.argv[3:] or ["weather", "timeout", "loss", "flood"]
+    cases = sys.argv[3:] or ["config", "weather", "timeout", "loss", "flood"]
     with tempfile.TemporaryDirectory() as work:
         for name in cases:
             print(f"--- {name}", flush=True)
