@@ -188,7 +188,7 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME daemon_loopback
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/daemon/test_daemon_loopback.py
             $<TARGET_FILE:lidarwxd> $<TARGET_FILE:lidarwx>)
-  set_tests_properties(daemon_loopback PROPERTIES TIMEOUT 180 RESOURCE_LOCK udp_timing)
+  set_tests_properties(daemon_loopback PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 endif()
 
 # lidarwxd inside the QEMU VM on vcan0: static daemon, static UDP sender, static CAN reader

@@ -32,3 +32,9 @@ tools/callgrind-per-packet.sh build/release
 echo
 echo "== simulation speed (multiples of real time, one core) =="
 build/release/bench/lidarwx_bench_simulation
+
+echo
+echo "== daemon cycle: CyclicTask::step duration, packet-to-CAN latency, daemon CPU =="
+build/release/bench/lidarwx_bench_cyclic_task 20
+build/release/bench/lidarwx_bench_cyclic_task 10 dense_roi
+tools/bench-daemon.sh 10

@@ -74,8 +74,12 @@ def simulate(lidarwx, work, name, weather, frames, seed):
 def replay(lidarwx, path, port, speed=1.0, wait=True):
     args = [lidarwx, "replay", path, "--to", f"127.0.0.1:{port}", "--speed", str(speed)]
     if wait:
-        subprocess.run(args, check=True, capture_output=True)
-        return None
+        r = subprocess.run(args, check=True, capture_output=True, text=True)
+        t_end = time.time()
+        # The replay's own first send: its end minus the duration it reports (process
+        # start-up and file reading, slow on a loaded machine, do not count).
+        m = re.search(r"at speed [0-9.]+ in ([0-9.]+) s", r.stdout + r.stderr)
+        return t_end - float(m.group(1)) if m else None
     return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
@@ -105,8 +109,8 @@ def case_weather(lidarwxd, lidarwx, work):
     pcap_concat.write_pcap(joined, header, recs)
     fog_start = segments[1][1] / 1e6
     d = Daemon(lidarwxd, work, "weather")
-    t_replay = time.time()
-    replay(lidarwx, joined, d.port, speed=1.0)
+    t_replay = replay(lidarwx, joined, d.port, speed=1.0)
+    check(t_replay is not None, "weather: replay reports its duration")
     time.sleep(0.3)
     rc, text, c = d.stop()
     check(rc == 0, f"weather: daemon exits 0 on SIGTERM (rc {rc})")
@@ -130,10 +134,10 @@ def case_weather(lidarwxd, lidarwx, work):
     check(bool(fog_frames), "weather: the fog segment is reported as Fog")
     if fog_frames:
         latency = fog_frames[0]["t"] - (t_replay + fog_start)
-        # >= 3 complete fog frames (300 ms, minus replay start slack); <= 3 frames + the
-        # frame in progress + one status cycle + step and replay slack.
-        check(0.2 <= latency <= 0.65, f"weather: Fog entry latency {latency * 1000:.0f} ms "
-                                      f"(3-frame hysteresis: 0.2..0.65 s)")
+        # >= 3 complete fog frames (300 ms, minus a little replay timing slack); <= 3 frames
+        # + the partial frame at the seam + one status cycle + one step + 40 ms slack.
+        check(0.28 <= latency <= 0.55, f"weather: Fog entry latency {latency * 1000:.0f} ms "
+                                       f"(3-frame hysteresis: 0.28..0.55 s)")
         check(all(f["weather"] == "Fog" for f in valid if f["t"] >= fog_frames[0]["t"]),
               "weather: stays Fog to the end (leave needs 30 frames)")
         check(all(f["mor"] is not None and 10 <= f["mor"] <= 100 for f in fog_frames),
@@ -186,8 +190,7 @@ def case_loss(lidarwxd, lidarwx, work):
     check(0.15 < 1 - kept_b / segments[1][3] < 0.25,
           "loss: about 20 % of the second segment's packets dropped")
     d = Daemon(lidarwxd, work, "loss")
-    t_replay = time.time()
-    replay(lidarwx, path, d.port, speed=1.0)
+    t_replay = replay(lidarwx, path, d.port, speed=1.0)
     rc, text, c = d.stop()
     frames, diag = can_timeline.decode_log(d.log, DBC)
     common_frame_checks(frames, "loss")
