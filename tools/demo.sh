@@ -63,6 +63,10 @@ echo "the replay start; one line per change):"
 echo
 /usr/bin/python3 tools/can_timeline.py "$work/can.log" --t0 "$t0"
 echo
+echo "The hysteresis (docs/can.md) shapes the delays: clear -> fog after 3 frames, fog -> rain"
+echo "after 10, rain -> clear after 30 (one frame = 0.1 s of recording, $(awk -v s="$speed" 'BEGIN { print 0.1 / s }') s at speed $speed),"
+echo "plus up to one 100 ms status cycle. SensorTimeout: no packet for 500 ms after the end."
+echo
 echo "Daemon counters at exit:"
 grep -E '^lidarwxd: (udp|task|executive):' "$work/daemon.err" | cut -c1-150 | sed 's/^/  /'
 printf '\nDemo run took %.1f s after the build. Daemon: docs/daemon.md; CAN contract: docs/can.md.\n' \
