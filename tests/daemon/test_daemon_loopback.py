@@ -3,7 +3,7 @@
 `lidarwx replay`, the daemon writing a candump log, the log decoded with docs/lidarwx.dbc.
 
 Usage: test_daemon_loopback.py LIDARWXD LIDARWX [CASE...]
-Cases: config, weather, timeout, loss, flood (default: all).
+Cases: config, filter, weather, timeout, loss, flood (default: all).
 Expected behaviour comes from docs/can.md, docs/daemon.md and weather_status.hpp.
 """
 import os
@@ -295,9 +295,22 @@ def case_config(lidarwxd, lidarwx, work):
     check(rc == 0 and ids == {"123", "5A1"}, f"config: --status-id overrides the file ({ids})")
 
 
+def case_filter(lidarwxd, lidarwx, work):
+    """--sensor-address: datagrams from any other sender are counted, not processed."""
+    d = Daemon(lidarwxd, work, "filter", ["--sensor-address", "10.1.2.3"])
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    for _ in range(50):
+        sock.sendto(bytes(1206), ("127.0.0.1", d.port))
+    time.sleep(0.3)
+    rc, text, c = d.stop()
+    check(rc == 0 and c.get("udp.filtered_source") == 50 and c.get("udp.received") == 0
+          and c.get("decode.datagrams") == 0,
+          f"filter: 50 datagrams from 127.0.0.1 filtered ({c.get('udp.filtered_source')}), none decoded")
+
+
 def main():
     lidarwxd, lidarwx = sys.argv[1], sys.argv[2]
-    cases = sys.argv[3:] or ["config", "weather", "timeout", "loss", "flood"]
+    cases = sys.argv[3:] or ["config", "filter", "weather", "timeout", "loss", "flood"]
     with tempfile.TemporaryDirectory() as work:
         for name in cases:
             print(f"--- {name}", flush=True)
