@@ -32,12 +32,12 @@ std::int64_t wall_ns() {
 
 class MemorySource final : public PacketSource {
  public:
-  MemorySource(const std::vector<bench::Packet>& p, std::int64_t period_us)
-      : packets_(p), period_us_(period_us) {}
+  MemorySource(const std::vector<bench::Packet>& p, std::int64_t period_ns)
+      : packets_(p), period_ns_(period_ns) {}
   void advance_to(MonotonicUs now) { now_ = now; }
   bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
             MonotonicUs* receive_time_us) override {
-    const MonotonicUs t = static_cast<MonotonicUs>(next_) * period_us_ / 1000;  // ns -> us
+    const MonotonicUs t = static_cast<MonotonicUs>(next_) * period_ns_ / 1000;  // us
     if (next_ >= packets_.size() || t > now_ || capacity < vlp16::kDataPacketSize) {
       return false;
     }
@@ -52,7 +52,7 @@ class MemorySource final : public PacketSource {
 
  private:
   const std::vector<bench::Packet>& packets_;
-  std::int64_t period_us_;  // in ns despite the name: packet period
+  std::int64_t period_ns_;  // packet period
   std::size_t next_ = 0;
   MonotonicUs now_ = 0;
   MonotonicUs last_receive_us_ = 0;

@@ -69,8 +69,6 @@ bool read_key(const toml::table& t, std::string_view section, std::string_view k
   return false;
 }
 
-const char* const kSections[] = {"input", "model", "can", "tracker", "executive", "daemon"};
-
 }  // namespace
 
 bool parse_address_port(const std::string& text, std::string* address, std::uint16_t* port) {
@@ -147,7 +145,6 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
       }
     }
   }
-  (void)kSections;
   DaemonConfig c = *config;
   std::string why;
   std::string udp;
