@@ -126,9 +126,9 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
       {"daemon", {"max_runtime_s", "quiet"}},
   };
   for (const auto& [key, node] : t) {
-    const auto* section = std::find_if(std::begin(known), std::end(known), [&](const auto& k) {
-      return key.str() == k.first;
-    });
+    const std::string_view name = key.str();  // clang: lambdas cannot capture bindings
+    const auto* section = std::find_if(std::begin(known), std::end(known),
+                                       [name](const auto& k) { return name == k.first; });
     if (section == std::end(known)) {
       return fail(std::string(key.str()) + ": unknown section");
     }
