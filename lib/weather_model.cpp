@@ -279,8 +279,13 @@ WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherM
       best = c;
     }
   }
-  d.cls = static_cast<WeatherClass>(best);
+  d.best_score_cls = static_cast<WeatherClass>(best);
   d.probability_q16 = calibrated_probabilities(d.score, model);
+  // An alarm needs the weather class to be more likely than everything else together.
+  if (best != 0 && d.probability_q16[best] <= kMinAlarmProbabilityQ16) {
+    best = 0;
+  }
+  d.cls = static_cast<WeatherClass>(best);
   d.confidence_q16 = d.probability_q16[best];
 
   if (d.cls == WeatherClass::fog && (model.regression_heads & kHeadLog2Mor) != 0U) {

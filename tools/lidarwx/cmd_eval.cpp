@@ -85,7 +85,7 @@ Command add_eval_command(CLI::App& app) {
     const train::EvalResult r = train::evaluate(model, frames, &reference);
     std::printf("test frames: %zu (%s), training frames for kNN: %zu\n", r.frames, csv.c_str(),
                 training.size());
-    print_table("linear SVM, fixed point on the device path", r.device);
+    print_table("linear model (SVM or softmax), fixed point on the device path", r.device);
     std::printf("fixed-point vs double decision agreement: %zu/%zu (%.2f %%); largest score "
                 "error %.3g; clipped features: %u\n",
                 r.agreement, r.frames, 100.0 * static_cast<double>(r.agreement) /
@@ -109,7 +109,7 @@ Command add_eval_command(CLI::App& app) {
     print_table(title, knn_confusion);
     if (!a->png.empty()) {
       char caption[96];
-      std::snprintf(caption, sizeof caption, "%s svm mean IoU %.1f%%", a->mode.c_str(),
+      std::snprintf(caption, sizeof caption, "%s mean IoU %.1f%%", a->mode.c_str(),
                     100.0 * r.device.mean_iou());
       if (!train::write_confusion_png(a->png, r.device, caption, &error)) {
         std::fprintf(stderr, "lidarwx eval: %s\n", error.c_str());

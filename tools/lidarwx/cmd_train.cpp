@@ -19,6 +19,7 @@ Command add_train_command(CLI::App& app) {
     std::string data;
     std::string mode = "dual";
     std::string out;
+    std::string classifier = "svm";
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -29,6 +30,11 @@ Command add_train_command(CLI::App& app) {
       ->check(CLI::IsMember({"dual", "strongest", "last"}))
       ->capture_default_str();
   cmd->add_option("--out", a->out, "Model file (.lwxm)")->required();
+  cmd->add_option("--classifier", a->classifier,
+                  "svm (liblinear, the paper's), softmax (multinomial logistic regression) or "
+                  "best (the one that cross-validates better)")
+      ->check(CLI::IsMember({"svm", "softmax", "best"}))
+      ->capture_default_str();
   return [a]() {
     std::vector<train::Frame> frames;
     std::string error;
@@ -42,13 +48,17 @@ Command add_train_command(CLI::App& app) {
       std::fprintf(stderr, "lidarwx train: %s: no complete training frames\n", csv.c_str());
       return 1;
     }
-    const train::TrainResult result = train::train_model(frames);
+    const train::Classifier family = a->classifier == "softmax" ? train::Classifier::softmax
+                                     : a->classifier == "best"  ? train::Classifier::best
+                                                                : train::Classifier::svm;
+    const train::TrainResult result = train::train_model(frames, family);
     std::printf("training frames: %zu, folds (sources): %zu\n", frames.size(),
                 train::source_folds(frames).size());
     for (const train::CvScore& score : result.cv) {
-      std::printf("C = %-6g  cross-validated mean IoU = %.4f\n", score.cost, score.mean_iou);
+      std::printf("%-7s C = %-6g  cross-validated mean IoU = %.4f\n",
+                  train::to_string(score.classifier), score.cost, score.mean_iou);
     }
-    std::printf("chosen C = %g\n", result.cost);
+    std::printf("chosen: %s, C = %g\n", train::to_string(result.classifier), result.cost);
     std::printf("softmax temperature (out-of-fold likelihood): %.4f\n",
                 result.float_model.temperature);
     std::printf("regression heads (log2 MOR in fog, rain rate in rain): %s\n",

@@ -38,6 +38,13 @@ std::array<double, kClassCount> probabilities(const FloatModel& model, const Fea
   return softmax(margins(model, x), model.temperature);
 }
 
+WeatherClass decide(const FloatModel& model, const FeatureVector& x) {
+  const WeatherClass best = predict(model, x);
+  const double p = probabilities(model, x)[static_cast<std::size_t>(best)];
+  return best != WeatherClass::clear && p <= kMinAlarmProbabilityQ16 / 65536.0 ? WeatherClass::clear
+                                                                               : best;
+}
+
 double fit_temperature(const std::vector<std::array<double, kClassCount>>& margins,
                        const std::vector<WeatherClass>& truth) {
   if (margins.empty()) {

@@ -144,52 +144,74 @@ std::vector<Fold> source_folds(const std::vector<Frame>& frames) {
   return folds;
 }
 
-TrainResult train_model(const std::vector<Frame>& frames) {
+const char* to_string(Classifier classifier) {
+  switch (classifier) {
+    case Classifier::svm: return "svm";
+    case Classifier::softmax: return "softmax";
+    case Classifier::best: return "best";
+  }
+  return "?";
+}
+
+TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier) {
   TrainResult result;
   const std::vector<Fold> folds = source_folds(frames);
-  double best = -1.0;
-  // Out-of-fold margins of the chosen C: the calibration is fitted on frames of sources
-  // the fold's model has not seen, like the test frames.
-  std::vector<std::array<double, kClassCount>> best_margins;
-  std::vector<WeatherClass> best_truth;
+  // Out-of-fold margins of every (family, C): the calibration is fitted on frames of
+  // sources the fold's model has not seen, like the test frames.
   std::vector<std::vector<std::array<double, kClassCount>>> oof_margins;
   std::vector<std::vector<WeatherClass>> oof_truth;
-  for (const double cost : kCostGrid) {
-    Confusion pooled;
-    std::vector<std::array<double, kClassCount>> oof;
-    std::vector<WeatherClass> truth;
-    for (const Fold& fold : folds) {
-      if (fold.train.empty()) {
-        continue;
+  std::vector<Classifier> families;
+  if (classifier != Classifier::softmax) families.push_back(Classifier::svm);
+  if (classifier != Classifier::svm) families.push_back(Classifier::softmax);
+  auto fit_family = [](Classifier family, const std::vector<Frame>& subset, double cost) {
+    return family == Classifier::svm ? fit(subset, cost) : fit_softmax(subset, cost);
+  };
+  for (const Classifier family : families) {
+    for (const double cost : kCostGrid) {
+      Confusion pooled;
+      std::vector<std::array<double, kClassCount>> oof;
+      std::vector<WeatherClass> truth;
+      for (const Fold& fold : folds) {
+        if (fold.train.empty()) {
+          continue;
+        }
+        std::vector<Frame> subset;
+        for (const std::size_t i : fold.train) {
+          subset.push_back(frames[i]);
+        }
+        const FloatModel m = fit_family(family, subset, cost);
+        for (const std::size_t i : fold.validation) {
+          pooled.add(frames[i].cls, predict(m, frames[i].features));
+          oof.push_back(margins(m, frames[i].features));
+          truth.push_back(frames[i].cls);
+        }
       }
-      std::vector<Frame> subset;
-      for (const std::size_t i : fold.train) {
-        subset.push_back(frames[i]);
-      }
-      const FloatModel m = fit(subset, cost);
-      for (const std::size_t i : fold.validation) {
-        pooled.add(frames[i].cls, predict(m, frames[i].features));
-        oof.push_back(margins(m, frames[i].features));
-        truth.push_back(frames[i].cls);
-      }
+      result.cv.push_back(CvScore{family, cost, pooled.mean_iou()});
+      oof_margins.push_back(std::move(oof));
+      oof_truth.push_back(std::move(truth));
     }
-    result.cv.push_back(CvScore{cost, pooled.mean_iou()});
-    oof_margins.push_back(std::move(oof));
-    oof_truth.push_back(std::move(truth));
-    best = std::fmax(best, pooled.mean_iou());
   }
-  // The smallest C (the strongest regularisation) within kCostTolerance of the best score:
-  // scores that close are within the noise of a few dozen validation sources, and the
-  // simpler model carries better to recordings unlike the training scenes.
+  // The family with the best score; in it, the smallest C (the strongest regularisation)
+  // within kCostTolerance of its best: scores that close are within the noise of a few
+  // dozen validation sources, and the simpler model carries better to recordings unlike
+  // the training scenes.
+  std::size_t top = 0;
+  for (std::size_t i = 1; i < result.cv.size(); ++i) {
+    top = result.cv[i].mean_iou > result.cv[top].mean_iou ? i : top;
+  }
+  result.classifier = result.cv[top].classifier;
+  double best = 0.0;
+  for (const CvScore& s : result.cv) {
+    best = s.classifier == result.classifier ? std::fmax(best, s.mean_iou) : best;
+  }
   std::size_t chosen = 0;
-  while (result.cv[chosen].mean_iou < best - kCostTolerance) {
+  while (result.cv[chosen].classifier != result.classifier ||
+         result.cv[chosen].mean_iou < best - kCostTolerance) {
     ++chosen;
   }
   result.cost = result.cv[chosen].cost;
-  best_margins = std::move(oof_margins[chosen]);
-  best_truth = std::move(oof_truth[chosen]);
-  result.float_model = fit(frames, result.cost);
-  result.float_model.temperature = fit_temperature(best_margins, best_truth);
+  result.float_model = fit_family(result.classifier, frames, result.cost);
+  result.float_model.temperature = fit_temperature(oof_margins[chosen], oof_truth[chosen]);
   fit_regression(frames, &result.float_model);
   result.device = to_device(result.float_model, &result.clipped);
   return result;

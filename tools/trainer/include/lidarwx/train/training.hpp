@@ -51,8 +51,23 @@ struct FloatModel {
 FloatModel standardisation_of(const std::vector<Frame>& frames);
 /// Standardisation from `frames`, then liblinear with cost C. frames must not be empty.
 FloatModel fit(const std::vector<Frame>& frames, double cost);
+/// Multinomial logistic regression with L2 cost C (weights only), class-balanced, on the
+/// same standardisation: the device scores it exactly like the SVM.
+FloatModel fit_softmax(const std::vector<Frame>& frames, double cost);
+
+/// How the linear class scores are trained.
+enum class Classifier : std::uint8_t {
+  svm,      ///< liblinear one-vs-rest L2-loss SVM (the paper's)
+  softmax,  ///< multinomial logistic regression
+  best,     ///< whichever of the two cross-validates better
+};
+const char* to_string(Classifier classifier);
+
 std::array<double, kClassCount> margins(const FloatModel& model, const FeatureVector& x);
 WeatherClass predict(const FloatModel& model, const FeatureVector& x);  ///< ties: lower index
+/// The device's decision rule in double precision: predict(), then rain or fog with a
+/// calibrated probability of at most one half becomes clear (kMinAlarmProbabilityQ16).
+WeatherClass decide(const FloatModel& model, const FeatureVector& x);
 
 /// Confusion matrix, count[truth][predicted].
 struct Confusion {
@@ -112,12 +127,14 @@ class KnnClassifier {
 inline constexpr double kCostTolerance = 0.01;
 
 struct CvScore {
+  Classifier classifier = Classifier::svm;
   double cost = 0.0;
   double mean_iou = 0.0;  ///< pooled over all validation folds
 };
 
 struct TrainResult {
   std::vector<CvScore> cv;
+  Classifier classifier = Classifier::svm;  ///< the family chosen (never `best`)
   double cost = 0.0;  ///< chosen C (smallest within kCostTolerance of the best mean IoU)
   FloatModel float_model;
   LinearWeatherModel device{};
@@ -125,7 +142,8 @@ struct TrainResult {
 };
 
 /// Grouped CV over kCostGrid, then the final model on all frames. frames must not be empty.
-TrainResult train_model(const std::vector<Frame>& frames);
+TrainResult train_model(const std::vector<Frame>& frames,
+                        Classifier classifier = Classifier::svm);
 
 /// Fixed-point model from a float model (calibration log2(e), no regression heads).
 LinearWeatherModel to_device(const FloatModel& model, std::uint32_t* clipped);
