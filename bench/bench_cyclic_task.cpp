@@ -6,8 +6,10 @@
 //     closes a frame to the hand-over of the first status frame carrying it to the sink
 //     (the wait for the 100 ms status slot dominates; the compute part is the step time),
 //     plus the wall time of that hand-over step.
-// Usage: lidarwx_bench_cyclic_task [SECONDS_OF_STREAM [CASE]]   (default 60 dense_full;
-// dense_roi: every return in the ROI, the worst case per packet, frames never cut)
+// Usage: lidarwx_bench_cyclic_task [SECONDS_OF_STREAM [CASE [frame_sync]]]   (default 60
+// dense_full; dense_roi: every return in the ROI, the worst case per packet, frames never
+// cut; frame_sync: the status goes out at frame end and step() runs at every packet, as
+// lidarwxd does when the socket wakes it, so the latency is the hand-over step itself)
 #include <time.h>
 
 #include <algorithm>
@@ -88,6 +90,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench: case must be dense_full or dense_roi (dual return)\n");
     return 2;
   }
+  const bool frame_sync = argc > 3 && std::strcmp(argv[3], "frame_sync") == 0;
   const bench::PacketSet set = bench::make_set(which, "", &error);
   if (set.packets.empty()) {
     std::fprintf(stderr, "bench: %s\n", error.c_str());
@@ -102,6 +105,9 @@ int main(int argc, char** argv) {
   CyclicTaskConfig config;
   config.pipeline.roi = models::kVlp16DualIdentity.roi;
   config.max_datagrams_per_step = 112;  // as lidarwxd with --step-ms 10
+  config.send_status_at_frame_end = frame_sync;
+  // Woken by every packet (frame_sync) or by a 10 ms timer.
+  const MonotonicUs step_period = frame_sync ? period_ns / 1000 : 10000;
   if (task.configure(config, &models::kVlp16Dual, models::kVlp16DualIdentity) != Status::ok) {
     std::fprintf(stderr, "bench: configure failed\n");
     return 1;
@@ -110,7 +116,7 @@ int main(int argc, char** argv) {
   bool waiting = false;
   MonotonicUs frame_end_receive = 0;
   const MonotonicUs end_us = static_cast<MonotonicUs>(seconds * 1e6);
-  for (MonotonicUs now = 10000; now <= end_us; now += 10000) {
+  for (MonotonicUs now = step_period; now <= end_us; now += step_period) {
     source.advance_to(now);
     const std::uint32_t sent_before = sink.status_sent;
     const std::int64_t t0 = wall_ns();
@@ -131,16 +137,18 @@ int main(int argc, char** argv) {
     }
   }
   const TaskCounters& c = task.counters();
-  std::printf("CyclicTask::step, %s, dual return 1508 packets/s, step 10 ms, %.0f s of "
+  std::printf("CyclicTask::step, %s, dual return 1508 packets/s, %s, %.0f s of "
               "stream, %u frames, %u classified, %u status frames\n",
-              bench::case_name(which), seconds, c.frames, c.frames_classified, c.status_frames_sent);
+              bench::case_name(which),
+              frame_sync ? "step at every packet, status at frame end" : "step 10 ms, status on the 100 ms grid",
+              seconds, c.frames, c.frames_classified, c.status_frames_sent);
   const Stats a = stats(step_us), f = stats(frame_step_us), l = stats(latency_ms),
               h = stats(handover_step_us);
   std::printf("  step duration, all %zu steps:         p50 %7.1f us  p99 %7.1f us  max %7.1f us\n",
               step_us.size(), a.p50, a.p99, a.max);
   std::printf("  step duration, %zu frame-closing steps: p50 %7.1f us  p99 %7.1f us  max %7.1f us\n",
               frame_step_us.size(), f.p50, f.p99, f.max);
-  std::printf("  packet-to-CAN latency at frame end (task time, 100 ms status grid): "
+  std::printf("  packet-to-CAN latency at frame end (task time): "
               "p50 %.1f ms  p99 %.1f ms  max %.1f ms (%zu frames)\n",
               l.p50, l.p99, l.max, latency_ms.size());
   std::printf("  ... compute part (the step handing the frame over): p50 %.1f us  p99 %.1f us  "

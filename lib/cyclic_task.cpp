@@ -102,6 +102,8 @@ Status CyclicTask::configure(const CyclicTaskConfig& config, const LinearWeather
   tracker_.set_model(usable, usable ? model->regression_heads : std::uint8_t{0});
   encoder_.reset();
   schedule_started_ = false;
+  last_status_encoded_ = 0;
+  last_status_state_ = SystemState::init;
   status_pending_ = false;
   diagnostics_pending_ = false;
   last_roi_points_ = 0;
@@ -154,20 +156,33 @@ void CyclicTask::handle_frame(const FrameResult& frame, StepReport& report) {
   tracker_.note_frame(frame.info, classified ? &decision : nullptr);
 }
 
-void CyclicTask::schedule(MonotonicUs now) {
+void CyclicTask::schedule(MonotonicUs now, bool frame_ended) {
+  const MonotonicUs cycle = config_.can.status_cycle_us;
   if (!schedule_started_) {
     schedule_started_ = true;
     next_status_due_ = now;  // the first status goes out at once (state INIT)
     next_diagnostics_due_ = now;
   }
-  if (now >= next_status_due_) {
+  // Frame-synchronous mode: news (a finished frame, a new system state) goes out at once,
+  // at most every half cycle; the timer keeps the cycle when nothing happens.
+  const bool news = frame_ended || tracker_.status().state != last_status_state_;
+  const bool event = config_.send_status_at_frame_end && news &&
+                     now - last_status_encoded_ >= cycle / 2;
+  if (event || now >= next_status_due_) {
     if (status_pending_) {
       count_up(counters_.frames_superseded);
     }
     status_pending_ =
         encoder_.encode_status(config_.can, tracker_.status(), &pending_status_) == Status::ok;
-    next_status_due_ =
-        next_slot(next_status_due_, config_.can.status_cycle_us, now, counters_.missed_slots);
+    last_status_encoded_ = now;
+    last_status_state_ = tracker_.status().state;
+    if (!config_.send_status_at_frame_end) {
+      next_status_due_ = next_slot(next_status_due_, cycle, now, counters_.missed_slots);
+    } else {
+      // After a frame end the timer waits 1.5 cycles, so the next frame end (one revolution
+      // later) comes first; after a timer send it keeps the plain cycle.
+      next_status_due_ = now + (frame_ended ? cycle + cycle / 2 : cycle);
+    }
   }
   if (now >= next_diagnostics_due_) {
     if (diagnostics_pending_) {
@@ -239,7 +254,7 @@ StepReport CyclicTask::step(MonotonicUs now, PacketSource& source, CanSink& sink
     count_up(counters_.datagram_budget_exhausted);
   }
   tracker_.update(now);
-  schedule(now);
+  schedule(now, report.frames_completed > 0);
   send_pending(sink, report);
   return report;
 }

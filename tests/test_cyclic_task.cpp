@@ -341,5 +341,68 @@ TEST(CyclicTask, InvalidConfigurationIsRefusedAndAnUnconfiguredTaskDoesNothing) 
               sizeof(SensorPipeline));
 }
 
+
+// Frame-synchronous status: the status is queued in the very step that completes a frame;
+// at 600 rpm that is every 100 ms. When the sensor goes silent the timer stands in (first
+// 1.5 cycles after the last frame end, then every cycle) and the change to SENSOR_TIMEOUT
+// goes out in the step that detects it.
+TEST(CyclicTask, FrameSynchronousStatusGoesOutInTheStepThatEndsTheFrame) {
+  Rig rig;
+  rig.config.send_status_at_frame_end = true;
+  rig.sensor.outage_from = kStart + 2000000;  // silent after 2 s
+  ASSERT_EQ(rig.configure(rig.config), Status::ok);
+  std::vector<MonotonicUs> frame_end_steps;
+  constexpr MonotonicUs kFineStep = 1000;  // an executive woken by every packet burst
+  for (MonotonicUs t = kStart; t < kStart + 3000000; t += kFineStep) {
+    rig.sensor.set_now(t);
+    rig.sink.set_now(t);
+    if (rig.task().step(t, rig.sensor, rig.sink).frames_completed > 0) {
+      frame_end_steps.push_back(t);
+    }
+  }
+  const auto frames = rig.status_frames();
+  ASSERT_GT(frame_end_steps.size(), 15U);
+  std::size_t at_frame_end = 0;
+  for (const SentFrame& f : frames) {
+    at_frame_end += std::count(frame_end_steps.begin(), frame_end_steps.end(), f.time) > 0;
+  }
+  // Every frame end after the first status is served at once (the first frame completes
+  // within half a cycle of the INIT status at start-up and may be skipped).
+  EXPECT_GE(at_frame_end + 1, frame_end_steps.size());
+  const MonotonicUs cycle = rig.config.can.status_cycle_us;
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    const MonotonicUs gap = frames[i].time - frames[i - 1].time;
+    EXPECT_GE(gap, cycle / 2) << i;
+    EXPECT_LE(gap, cycle + cycle / 2) << i;
+  }
+  // Silent from 2 s: the stand-in 1.5 cycles after the last frame end, then every cycle;
+  // the time-out (500 ms) goes out as soon as the tracker sees it.
+  std::vector<MonotonicUs> after;
+  for (const SentFrame& f : frames) {
+    if (f.time > kStart + 2000000) after.push_back(f.time);
+  }
+  ASSERT_GE(after.size(), 5U);
+  for (std::size_t i = 2; i < after.size(); ++i) {
+    const StatusSignals s = rig.decode(*std::find_if(frames.begin(), frames.end(),
+        [&](const SentFrame& f) { return f.time == after[i]; }));
+    if (s.system_state != static_cast<int>(SystemState::sensor_timeout)) {
+      EXPECT_EQ(after[i] - after[i - 1], cycle) << i;
+    }
+  }
+  const auto first_timeout = std::find_if(frames.begin(), frames.end(), [&](const SentFrame& f) {
+    return rig.decode(f).system_state == static_cast<int>(SystemState::sensor_timeout);
+  });
+  ASSERT_NE(first_timeout, frames.end());
+  const MonotonicUs detected = rig.sensor.last_receive_time() + rig.config.tracker.sensor_timeout_us;
+  EXPECT_GE(first_timeout->time, detected);
+  EXPECT_LE(first_timeout->time, detected + kFineStep) << "sent in the step that detects it";
+  E2eProfile1Receiver rx;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const E2eCheckStatus e2e = rx.check(status_e2e_config(rig.config.can), frames[i].frame.data.data(), 8);
+    EXPECT_EQ(e2e, i == 0 ? E2eCheckStatus::initial : E2eCheckStatus::ok) << i;
+  }
+  EXPECT_EQ(rig.decode(frames.back()).system_state, static_cast<int>(SystemState::sensor_timeout));
+}
+
 }  // namespace
 }  // namespace lidarwx

@@ -37,4 +37,5 @@ echo
 echo "== daemon cycle: CyclicTask::step duration, packet-to-CAN latency, daemon CPU =="
 build/release/bench/lidarwx_bench_cyclic_task 20
 build/release/bench/lidarwx_bench_cyclic_task 10 dense_roi
+build/release/bench/lidarwx_bench_cyclic_task 20 dense_full frame_sync
 tools/bench-daemon.sh 10

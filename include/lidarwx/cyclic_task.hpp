@@ -57,6 +57,13 @@ struct CyclicTaskConfig {
   /// Added to each receive time to form the pipeline's host time (e.g. wall clock minus
   /// monotonic clock). Affects FrameInfo times only.
   std::int64_t host_time_offset_us = 0;
+  /// Frame-synchronous status (mixed transmission): the status frame goes out in the step
+  /// that completes a frame or changes the system state, so its news waits for no timer
+  /// slot, at most once per half cycle. After a frame end the timer waits 1.5 cycles (the
+  /// next revolution comes first), otherwise it keeps the plain cycle: a silent sensor still
+  /// gets a status every cycle. At 600 rpm and a 100 ms cycle this is one status per
+  /// revolution, 100 ms apart. Off: a pure cyclic schedule on an absolute grid.
+  bool send_status_at_frame_end = false;
 };
 
 /// invalid_argument when any part is out of range.
@@ -126,7 +133,7 @@ class CyclicTask {
 
  private:
   void handle_frame(const FrameResult& frame, StepReport& report);
-  void schedule(MonotonicUs now);
+  void schedule(MonotonicUs now, bool frame_ended);
   void send_pending(CanSink& sink, StepReport& report);
   bool model_usable_for(const FrameInfo& info);
 
@@ -144,6 +151,8 @@ class CyclicTask {
 
   bool schedule_started_ = false;
   MonotonicUs next_status_due_ = 0;
+  MonotonicUs last_status_encoded_ = 0;
+  SystemState last_status_state_ = SystemState::init;
   MonotonicUs next_diagnostics_due_ = 0;
   bool status_pending_ = false;
   bool diagnostics_pending_ = false;

@@ -92,7 +92,9 @@ def common_frame_checks(frames, label):
           f"{label}: alive counter +1 mod 15 without gaps {gaps[:3]}")
     dts = [q["t"] - p["t"] for p, q in zip(frames, frames[1:])]
     mean = sum(dts) / len(dts)
-    check(0.098 <= mean <= 0.102 and all(0.075 <= d <= 0.125 for d in dts),
+    # Frame-synchronous status (docs/can.md): one per revolution at 600 rpm, intervals
+    # between half and one and a half cycles (plus one 10 ms executive step).
+    check(0.095 <= mean <= 0.105 and all(0.049 <= d <= 0.165 for d in dts),
           f"{label}: cycle 100 ms (mean {mean * 1000:.1f} ms, min {min(dts) * 1000:.1f}, "
           f"max {max(dts) * 1000:.1f})")
     not_valid = [f for f in frames if not f["valid"]]

@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   // here; the per-frame cycle is checked on the host by the daemon_loopback test.
   const double mean_cycle = frames > 1 ? span / (frames - 1) : 0.0;
   const bool pass = frames >= expected && bad_crc == 0 && gaps == 0 && valid >= min_valid &&
-                    mean_cycle > 0.09 && mean_cycle < 0.11;
+                    mean_cycle > 0.09 && mean_cycle < 0.115;
   std::printf("can_status_reader: %d status frames in %.2f s (mean cycle %.1f ms), %d bad CRC, "
               "%d counter gaps, %d off-cycle, %d with WeatherValid: %s\n",
               frames, span, frames > 1 ? 1000 * span / (frames - 1) : 0.0, bad_crc, gaps,

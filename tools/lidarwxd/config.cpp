@@ -120,7 +120,7 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
       {"input", {"udp", "sensor_address", "return_mode", "receive_buffer_bytes"}},
       {"model", {"file"}},
       {"can", {"interface", "candump_log", "status_id", "diagnostics_id", "status_data_id",
-               "diagnostics_data_id", "cycle_ms"}},
+               "diagnostics_data_id", "cycle_ms", "frame_sync"}},
       {"tracker", {"timeout_ms"}},
       {"executive", {"step_ms", "fifo_priority", "mlock"}},
       {"daemon", {"max_runtime_s", "quiet"}},
@@ -161,6 +161,7 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
       read_key(t, "can", "status_data_id", &c.status_data_id, &why) &&
       read_key(t, "can", "diagnostics_data_id", &c.diagnostics_data_id, &why) &&
       read_key(t, "can", "cycle_ms", &c.cycle_ms, &why) &&
+      read_key(t, "can", "frame_sync", &c.frame_sync, &why) &&
       read_key(t, "tracker", "timeout_ms", &c.timeout_ms, &why) &&
       read_key(t, "executive", "step_ms", &c.step_ms, &why) &&
       read_key(t, "executive", "fifo_priority", &c.fifo_priority, &why) &&
@@ -238,6 +239,7 @@ CyclicTaskConfig task_config(const DaemonConfig& c) {
   t.can.diagnostics_data_id = static_cast<std::uint16_t>(c.diagnostics_data_id);
   t.can.status_cycle_us = c.cycle_ms * 1000;
   t.can.diagnostics_cycle_us = c.cycle_ms * 1000;
+  t.send_status_at_frame_end = c.frame_sync;
   t.tracker.sensor_timeout_us = c.timeout_ms * 1000;
   // 1508 packets/s in dual mode: a step of step_ms sees ~1.5 * step_ms of them; leave 4x.
   const std::int64_t budget = 8 * c.step_ms + 32;

@@ -27,6 +27,9 @@ struct DaemonConfig {
   std::int64_t status_data_id = 0x05A0;
   std::int64_t diagnostics_data_id = 0x05A1;
   std::int64_t cycle_ms = 100;          ///< status and diagnostics cycle
+  /// Status in the step that ends a frame (at most every half cycle); the timer stands in
+  /// after 1.5 cycles without a frame. false: a pure cyclic schedule.
+  bool frame_sync = true;
   // [tracker]
   std::int64_t timeout_ms = 500;        ///< sensor time-out
   // [executive]

@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
   std::string config_file, udp, sensor_address, can_if, candump, model_file, return_mode;
   std::int64_t cycle_ms = 0, status_id = 0, data_id = 0, timeout_ms = 0, step_ms = 0, fifo = 0;
   double max_runtime_s = 0;
-  bool mlock = false, quiet = false;
+  bool mlock = false, quiet = false, cyclic_only = false;
   app.add_option("--config", config_file, "TOML configuration file (docs/lidarwxd.example.toml)");
   auto* o_udp = app.add_option("--udp", udp, "ADDR:PORT to receive lidar packets on (default 0.0.0.0:2368; port 0: any free port)");
   auto* o_sensor = app.add_option("--sensor-address", sensor_address, "accept packets only from this sender address");
@@ -126,6 +126,7 @@ int main(int argc, char** argv) {
   auto* o_model = app.add_option("--model", model_file, "weather model file (.lwxm); default: the shipped model for --return-mode");
   auto* o_mode = app.add_option("--return-mode", return_mode, "dual|strongest: return mode the model is for (default dual)");
   auto* o_cycle = app.add_option("--cycle-ms", cycle_ms, "status and diagnostics cycle (default 100)");
+  auto* o_cyclic = app.add_flag("--cyclic-only", cyclic_only, "status on the cycle timer only, not at each frame end (can.frame_sync = false)");
   auto* o_sid = app.add_option("--status-id", status_id, "status message identifier (default 0x5A0)");
   auto* o_did = app.add_option("--data-id", data_id, "status message E2E Data ID (default 0x05A0)");
   auto* o_timeout = app.add_option("--timeout-ms", timeout_ms, "sensor time-out (default 500)");
@@ -157,6 +158,7 @@ int main(int argc, char** argv) {
   if (o_model->count() > 0) cfg.model_file = model_file;
   if (o_mode->count() > 0) cfg.return_mode = return_mode;
   if (o_cycle->count() > 0) cfg.cycle_ms = cycle_ms;
+  if (o_cyclic->count() > 0) cfg.frame_sync = !cyclic_only;
   if (o_sid->count() > 0) cfg.status_id = status_id;
   if (o_did->count() > 0) cfg.status_data_id = data_id;
   if (o_timeout->count() > 0) cfg.timeout_ms = timeout_ms;
