@@ -31,9 +31,12 @@ target_include_directories(lidarwxd PRIVATE ${CLI11_INCLUDE_DIR})
 target_link_libraries(lidarwxd PRIVATE lidarwx_linux_io lidarwx_device)
 lidarwx_host_flags(lidarwxd)
 install(TARGETS lidarwxd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# The same, statically linked, for the QEMU VM test (tests/vm, vm_daemon_vcan).
-add_executable(lidarwxd_static lidarwxd/main.cpp lidarwxd/config.cpp)
-target_include_directories(lidarwxd_static PRIVATE ${CLI11_INCLUDE_DIR})
-target_link_libraries(lidarwxd_static PRIVATE lidarwx_linux_io lidarwx_device)
-target_link_options(lidarwxd_static PRIVATE -static)
-lidarwx_host_flags(lidarwxd_static)
+# The same, statically linked, for the QEMU VM test (tests/vm, vm_daemon_vcan). Not with
+# the sanitizers of the fuzz build: AddressSanitizer cannot link statically.
+if(NOT LIDARWX_BUILD_FUZZERS)
+  add_executable(lidarwxd_static lidarwxd/main.cpp lidarwxd/config.cpp)
+  target_include_directories(lidarwxd_static PRIVATE ${CLI11_INCLUDE_DIR})
+  target_link_libraries(lidarwxd_static PRIVATE lidarwx_linux_io lidarwx_device)
+  target_link_options(lidarwxd_static PRIVATE -static)
+  lidarwx_host_flags(lidarwxd_static)
+endif()
