@@ -74,6 +74,19 @@ with tempfile.TemporaryDirectory() as tmp:
         check("real clear recording %s: every complete frame clear" % name,
               called and all(c == "clear" for c in called), called)
 
+    # Scenes the model has not seen (a seed outside the dataset spec), one per condition:
+    # at most one wrong complete frame in six.
+    for scene in ("inner_city", "roof_mount"):
+        for args, truth in ((["--clear"], "clear"), (["--rain", "30"], "rain"),
+                            (["--fog", "40"], "fog")):
+            path = os.path.join(tmp, "%s_%s.pcap" % (scene, truth))
+            run("simulate", "--scene", scene, "--frames", "6", "--seed", "4242", *args,
+                "--out", path)
+            got = [r["class"] for r in csv.DictReader(io.StringIO(run("classify", path).stdout))
+                   if r["complete"] == "1"]
+            check("unseen %s in %s: called %s" % (scene, truth, truth),
+                  len(got) >= 5 and sum(c != truth for c in got) <= 1, got)
+
     # Refusals: one-line errors naming the reason.
     wrong = run("classify", fog, "--model", strongest_model)
     check("a strongest-return model is refused on dual-return data",
