@@ -257,3 +257,39 @@ TEST(UdpPacketSource, OpenFailsWithAReason) {
 
 }  // namespace
 }  // namespace lidarwx::host
+
+namespace lidarwx::host {
+namespace {
+
+// After a short batch the socket was empty: poll() stops trying it until the next
+// wake-up, and a datagram that arrived meanwhile is delivered after begin_wakeup().
+TEST(UdpPacketSource, AfterADrainedBatchPollWaitsForTheNextWakeup) {
+  auto source = open_source(loopback());
+  ASSERT_TRUE(source);
+  test::UdpSender sender;
+  ASSERT_TRUE(sender.ok());
+  for (std::uint8_t i = 0; i < 3; ++i) {
+    ASSERT_TRUE(sender.send("127.0.0.1", source->port(), test::pattern(200, i)));
+  }
+  settle();
+  std::vector<std::uint8_t> buffer(2048);
+  std::size_t size = 0;
+  MonotonicUs t = 0;
+  source->begin_wakeup();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_TRUE(source->poll(buffer.data(), buffer.size(), &size, &t)) << i;
+  }
+  EXPECT_FALSE(source->poll(buffer.data(), buffer.size(), &size, &t));
+  ASSERT_TRUE(sender.send("127.0.0.1", source->port(), test::pattern(200, 9)));
+  settle();
+  EXPECT_FALSE(source->poll(buffer.data(), buffer.size(), &size, &t))
+      << "drained: no system call until the next wake-up";
+  source->begin_wakeup();
+  ASSERT_TRUE(source->poll(buffer.data(), buffer.size(), &size, &t));
+  EXPECT_EQ(std::vector<std::uint8_t>(buffer.begin(), buffer.begin() + static_cast<long>(size)),
+            test::pattern(200, 9));
+  EXPECT_EQ(source->counters().received, 4U);
+}
+
+}  // namespace
+}  // namespace lidarwx::host

@@ -272,6 +272,7 @@ int main(int argc, char** argv) {
           task.note_deadline_miss(static_cast<std::uint32_t>(misses - misses_reported));
           misses_reported = misses;
         }
+        source->begin_wakeup();  // at most one empty recvmmsg per wake-up
         task.step(now, *source, sink);
         if (can) {
           can->poll_errors();

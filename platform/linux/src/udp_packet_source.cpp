@@ -153,6 +153,7 @@ bool UdpPacketSource::fill() {
   const int got = ::recvmmsg(fd_, messages_.data(), static_cast<unsigned>(n), MSG_DONTWAIT,
                              nullptr);
   if (got <= 0) {
+    drained_ = true;
     if (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
       ++counters_.recv_errors;
       counters_.last_errno = errno;
@@ -182,6 +183,7 @@ bool UdpPacketSource::fill() {
   ++counters_.batches;
   pending_ = static_cast<std::size_t>(got);
   next_ = 0;
+  drained_ = pending_ < n;
   return true;
 }
 
@@ -202,7 +204,7 @@ bool UdpPacketSource::from_wanted_source(const sockaddr_storage& from) const {
 bool UdpPacketSource::poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
                            MonotonicUs* receive_time_us) {
   for (;;) {
-    if (next_ == pending_ && !fill()) {
+    if (next_ == pending_ && ((drained_ && stop_when_drained_) || !fill())) {
       return false;
     }
     const std::size_t k = next_++;

@@ -56,6 +56,13 @@ class UdpPacketSource final : public PacketSource {
   bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
             MonotonicUs* receive_time_us) override;
 
+  /// Once a recvmmsg returns fewer datagrams than the ring holds, the socket was empty:
+  /// poll() then answers false without another system call until begin_wakeup(). An
+  /// executive that waits on fd() calls it at every wake-up (a datagram that came in
+  /// between makes the fd readable again), saving one empty recvmmsg per wake-up. Without
+  /// it, poll() keeps trying the socket as before.
+  void begin_wakeup() { drained_ = false; stop_when_drained_ = true; }
+
   int fd() const { return fd_; }               ///< for poll/epoll in the executive
   std::uint16_t port() const { return port_; }  ///< the bound port
   const UdpSourceCounters& counters() const { return counters_; }
@@ -81,6 +88,8 @@ class UdpPacketSource final : public PacketSource {
   std::vector<MonotonicUs> times_;
   std::size_t pending_ = 0;  // messages in the ring from the last batch
   std::size_t next_ = 0;     // next one to hand out
+  bool drained_ = false;            // the last batch was short: the socket was empty
+  bool stop_when_drained_ = false;  // set by begin_wakeup()
   UdpSourceCounters counters_{};
 };
 
