@@ -65,7 +65,7 @@ echo
 echo
 echo "The hysteresis (docs/can.md) shapes the delays: clear -> fog after 3 frames, fog -> rain"
 echo "after 10, rain -> clear after 30 (one frame = 0.1 s of recording, $(awk -v s="$speed" 'BEGIN { print 0.1 / s }') s at speed $speed),"
-echo "plus up to one 100 ms status cycle. SensorTimeout: no packet for 500 ms after the end."
+echo "and the status goes out at each frame end (at most every 50 ms). SensorTimeout: no packet for 500 ms after the end."
 echo
 echo "Daemon counters at exit:"
 grep -E '^lidarwxd: (udp|task|executive):' "$work/daemon.err" | cut -c1-150 | sed 's/^/  /'
