@@ -45,6 +45,8 @@ Command add_eval_command(CLI::App& app) {
     std::string mode = "dual";
     std::string png;
     std::size_t k = 10;
+    double fog_max_mor = 0.0;    // 0: every fog level
+    double rain_min_rate = 0.0;  // 0: every rain rate
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -57,6 +59,12 @@ Command add_eval_command(CLI::App& app) {
       ->check(CLI::IsMember({"dual", "strongest", "last"}))
       ->capture_default_str();
   cmd->add_option("--png", a->png, "Write the device confusion matrix to this PNG");
+  cmd->add_option("--fog-max-mor", a->fog_max_mor,
+                  "Evaluate only fog frames with MOR <= this (m); e.g. 60 for the paper's "
+                  "chamber fog (20-60 m)");
+  cmd->add_option("--rain-min-rate", a->rain_min_rate,
+                  "Evaluate only rain frames with a rate >= this (mm/h); e.g. 55 for the "
+                  "paper's chamber rain");
   cmd->add_option("--knn", a->k, "k of the kNN baseline (trained on the train split)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
@@ -74,7 +82,15 @@ Command add_eval_command(CLI::App& app) {
       std::fprintf(stderr, "lidarwx eval: %s\n", error.c_str());
       return 1;
     }
-    const std::vector<train::Frame> frames = train::select_split(all, "test");
+    std::vector<train::Frame> frames;
+    for (const train::Frame& f : train::select_split(all, "test")) {
+      const bool fog_kept = f.cls != WeatherClass::fog || a->fog_max_mor <= 0.0 ||
+                            f.mor_m <= a->fog_max_mor;
+      const bool rain_kept = f.cls != WeatherClass::rain || f.rain_mm_h >= a->rain_min_rate;
+      if (fog_kept && rain_kept) {
+        frames.push_back(f);
+      }
+    }
     const std::vector<train::Frame> training = train::select_split(all, "train");
     if (frames.empty() || training.empty()) {
       std::fprintf(stderr, "lidarwx eval: %s: needs complete frames in both splits\n",
