@@ -118,6 +118,44 @@ with tempfile.TemporaryDirectory() as tmp:
     check("model-header refuses a corrupted file and writes nothing",
           bad.returncode == 1 and not os.path.exists(os.path.join(tmp, "x.hpp")), bad.stderr)
 
+# train and eval on a small dataset: the paper's table, the filters, the PNG.
+with tempfile.TemporaryDirectory() as tmp:
+    spec = os.path.join(tmp, "spec.toml")
+    with open(spec, "w") as f:
+        f.write('name = "t"\nseed = 7\nreturn_modes = ["dual"]\n[conditions]\nclear = true\n'
+                'fog_mor_m = [30, 120]\nrain_mm_h = [20, 55]\n')
+        for i, (scene, split) in enumerate([("empty_road", "train"), ("inner_city", "train"),
+                                            ("traffic_jam", "train"), ("empty_road", "test")]):
+            f.write('[[sources]]\nname = "s%d"\nscene = "%s"\nframes = 3\nsplit = "%s"\n'
+                    % (i, scene, split))
+    data = os.path.join(tmp, "ds")
+    built = run("dataset", "build", spec, "--out", data)
+    check("dataset build of a small spec", built.returncode == 0, built.stderr)
+    if run("train", "--help").returncode == 0:  # the trainer is built on this host
+        model = os.path.join(tmp, "m.lwxm")
+        trained = run("train", "--data", data, "--classifier", "best", "--out", model)
+        check("train --classifier best writes a model", trained.returncode == 0 and
+              "chosen:" in trained.stdout, trained.stdout + trained.stderr)
+        png = os.path.join(tmp, "c.png")
+        full = run("eval", "--model", model, "--data", data, "--png", png)
+        check("eval prints the table for the model and the kNN baseline",
+              full.returncode == 0 and full.stdout.count("mean IoU") == 2 and
+              "kNN baseline, k = 10" in full.stdout and "calibration error" in full.stdout,
+              full.stdout + full.stderr)
+        check("eval writes a PNG", os.path.exists(png) and open(png, "rb").read(8) == b"\x89PNG\r\n\x1a\n")
+        rows = list(csv.DictReader(open(os.path.join(data, "dual", "frames.csv"))))
+        test = [r for r in rows if r["split"] == "test" and r["complete"] == "1"]
+        kept = [r for r in test if not (r["condition"] == "fog" and float(r["mor_m"]) > 60)
+                and not (r["condition"] == "rain" and float(r["rain_mm_h"]) < 55)]
+        sub = run("eval", "--model", model, "--data", data, "--fog-max-mor", "60",
+                  "--rain-min-rate", "55")
+        first = sub.stdout.splitlines()[0] if sub.stdout else ""
+        check("eval --fog-max-mor/--rain-min-rate keep only those levels (%d of %d frames)"
+              % (len(kept), len(test)),
+              sub.returncode == 0 and first.startswith("test frames: %d " % len(kept)) and
+              full.stdout.startswith("test frames: %d " % len(test)) and len(kept) < len(test),
+              first)
+
 passed = sum(results)
 failed = len(results) - passed
 print(f"{passed} passed, {failed} failed")
