@@ -13,14 +13,6 @@ using namespace lidarwx::sim;
 
 constexpr std::uint64_t kSeed = 20190609;
 
-SimEcho echo_at(double range_m, double intensity, bool ground = false) {
-  SimEcho e;
-  e.range_m = range_m;
-  e.intensity = intensity;
-  e.ground = ground;
-  return e;
-}
-
 }  // namespace
 
 int main() {
@@ -28,10 +20,10 @@ int main() {
   for (std::size_t i = 0; i < firings.size(); ++i) {
     Rng make(kSeed, i);
     if (i % 4 != 0) {
-      firings[i].add(echo_at(5.0 + 40.0 * make.uniform(), 5.0 + 50.0 * make.uniform(), i % 2 == 0));
+      firings[i].add(target_echo(5.0 + 40.0 * make.uniform(), 5.0 + 50.0 * make.uniform(), i % 2 == 0));
     }
     if (i % 3 == 0) {
-      firings[i].add(echo_at(50.0 + 40.0 * make.uniform(), 30.0 + 50.0 * make.uniform()));
+      firings[i].add(target_echo(50.0 + 40.0 * make.uniform(), 30.0 + 50.0 * make.uniform()));
     }
   }
   constexpr std::size_t kN = 4000000;

@@ -7,12 +7,6 @@ void add_saturating(std::uint32_t& counter, std::uint32_t n) {
   counter = n > UINT32_MAX - counter ? UINT32_MAX : counter + n;
 }
 
-bool same_roi(const RoiBox& a, const RoiBox& b) {
-  return a.x_min_mm == b.x_min_mm && a.x_max_mm == b.x_max_mm && a.y_min_mm == b.y_min_mm &&
-         a.y_max_mm == b.y_max_mm && a.z_min_mm == b.z_min_mm && a.z_max_mm == b.z_max_mm &&
-         a.min_range_mm == b.min_range_mm;
-}
-
 vlp16::ReturnMode forced_mode(vlp16::ReturnModeSetting setting, bool* forced) {
   *forced = true;
   switch (setting) {

@@ -53,6 +53,12 @@ double dot(Direction a, Direction b) { return a.x * b.x + a.y * b.y; }
 
 }  // namespace
 
+bool same_roi(const RoiBox& a, const RoiBox& b) {
+  return a.x_min_mm == b.x_min_mm && a.x_max_mm == b.x_max_mm && a.y_min_mm == b.y_min_mm &&
+         a.y_max_mm == b.y_max_mm && a.z_min_mm == b.z_min_mm && a.z_max_mm == b.z_max_mm &&
+         a.min_range_mm == b.min_range_mm;
+}
+
 Status validate(const RoiBox& box) {
   const std::int32_t bounds[6] = {box.x_min_mm, box.x_max_mm, box.y_min_mm,
                                   box.y_max_mm, box.z_min_mm, box.z_max_mm};

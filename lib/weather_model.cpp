@@ -134,12 +134,6 @@ RoiBox read_roi(Reader& r) {
   return b;
 }
 
-bool same_roi(const RoiBox& a, const RoiBox& b) {
-  return a.x_min_mm == b.x_min_mm && a.x_max_mm == b.x_max_mm && a.y_min_mm == b.y_min_mm &&
-         a.y_max_mm == b.y_max_mm && a.z_min_mm == b.z_min_mm && a.z_max_mm == b.z_max_mm &&
-         a.min_range_mm == b.min_range_mm;
-}
-
 }  // namespace
 
 const char* to_string(WeatherClass cls) {
@@ -349,8 +343,10 @@ Status serialize_model(const LinearWeatherModel& model, const ModelIdentity& ide
   return Status::ok;
 }
 
-ModelCheck parse_model(const std::uint8_t* data, std::size_t size, const ModelIdentity& expected,
-                       LinearWeatherModel* out) {
+namespace {
+
+/// Size, magic, version and CRC: the checks that come before any field is trusted.
+ModelCheck check_envelope(const std::uint8_t* data, std::size_t size) {
   if (data == nullptr || size < kHeaderSize) {
     return ModelCheck::too_short;
   }
@@ -373,6 +369,38 @@ ModelCheck parse_model(const std::uint8_t* data, std::size_t size, const ModelId
   if (crc_reader.u32() != crc32(data, kModelFileSize - 4U)) {
     return ModelCheck::bad_crc;
   }
+  return ModelCheck::ok;
+}
+
+}  // namespace
+
+bool same_identity(const ModelIdentity& a, const ModelIdentity& b) {
+  return a.sensor == b.sensor && a.return_mode == b.return_mode && same_roi(a.roi, b.roi) &&
+         a.dual_counting == b.dual_counting && a.feature_version == b.feature_version;
+}
+
+ModelCheck read_model_identity(const std::uint8_t* data, std::size_t size, ModelIdentity* out) {
+  const ModelCheck envelope = check_envelope(data, size);
+  if (envelope != ModelCheck::ok || out == nullptr) {
+    return envelope;
+  }
+  Reader r{data, sizeof kMagic + 2U};  // after magic and format version
+  out->feature_version = r.u16();
+  out->sensor = static_cast<SensorModel>(r.u8());
+  out->return_mode = static_cast<vlp16::ReturnMode>(r.u8());
+  out->dual_counting = static_cast<DualCounting>(r.u8());
+  (void)r.u8();  // regression heads
+  out->roi = read_roi(r);
+  return ModelCheck::ok;
+}
+
+ModelCheck parse_model(const std::uint8_t* data, std::size_t size, const ModelIdentity& expected,
+                       LinearWeatherModel* out) {
+  const ModelCheck envelope = check_envelope(data, size);
+  if (envelope != ModelCheck::ok) {
+    return envelope;
+  }
+  Reader r{data, sizeof kMagic + 2U};  // after magic and format version
 
   ModelIdentity id;
   id.feature_version = r.u16();

@@ -100,8 +100,8 @@ struct TaskCounters {
 class CyclicTask {
  public:
   CyclicTask() = default;
-  CyclicTask(const CyclicTask&) = delete;
-  CyclicTask& operator=(const CyclicTask&) = delete;
+  CyclicTask(const CyclicTask&) = delete;  // device-code-ok: deleted function
+  CyclicTask& operator=(const CyclicTask&) = delete;  // device-code-ok: deleted function
 
   /// Applies a configuration and a model (null: none) trained for `identity`, resets all
   /// state, counters and the schedule. invalid_argument leaves the task as it was (an

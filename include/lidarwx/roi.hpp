@@ -35,6 +35,9 @@ struct RoiBox {
   }
 };
 
+/// Every face and the minimum range equal.
+bool same_roi(const RoiBox& a, const RoiBox& b);
+
 /// invalid_argument when a min exceeds its max or a bound lies beyond +-200 m.
 Status validate(const RoiBox& box);
 

@@ -98,8 +98,8 @@ struct DatagramOutcome {
 class SensorPipeline {
  public:
   SensorPipeline() = default;
-  SensorPipeline(const SensorPipeline&) = delete;
-  SensorPipeline& operator=(const SensorPipeline&) = delete;
+  SensorPipeline(const SensorPipeline&) = delete;  // device-code-ok: deleted function
+  SensorPipeline& operator=(const SensorPipeline&) = delete;  // device-code-ok: deleted function
 
   /// Applies a configuration and resets all state and counters.
   /// invalid_argument leaves the pipeline as it was. Time: O(360) (ROI prefilter table).

@@ -180,6 +180,14 @@ const char* to_string(ModelCheck check);
 Status serialize_model(const LinearWeatherModel& model, const ModelIdentity& identity,
                        std::uint8_t* out, std::size_t capacity, std::size_t* written);
 
+/// Sensor, return mode, ROI, counting and feature version all equal.
+bool same_identity(const ModelIdentity& a, const ModelIdentity& b);
+
+/// The identity a model file was trained for, after the size, magic, version and CRC checks
+/// of parse_model() (the tables are not checked). *out (may be null) is written only when
+/// the result is ok. For tools that read a file before they know what it is for.
+ModelCheck read_model_identity(const std::uint8_t* data, std::size_t size, ModelIdentity* out);
+
 /// Checks, in this order: size, magic, version, exact size, CRC, ranges, then the identity
 /// against `expected` (sensor, return mode, ROI, feature version, counting). *out is
 /// written only when the result is ok.

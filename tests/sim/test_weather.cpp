@@ -21,14 +21,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr std::uint64_t kSeed = 20190609;
 
-SimEcho echo_at(double range_m, double intensity, bool ground = false) {
-  SimEcho e;
-  e.range_m = range_m;
-  e.intensity = intensity;
-  e.ground = ground;
-  return e;
-}
-
 Firing firing_with(std::initializer_list<SimEcho> echoes) {
   Firing f;
   for (const SimEcho& e : echoes) {
@@ -154,7 +146,7 @@ TargetResult single_target(const WeatherCondition& c, double range_m, Reflectivi
       continue;
     }
     ++clear;
-    Firing f = firing_with({echo_at(range_m, intensity)});
+    Firing f = firing_with({target_echo(range_m, intensity)});
     Rng rng(kSeed + 1, i);
     model.apply(f, rng);
     if (count_source(f, EchoSource::target) == 0) {
@@ -235,10 +227,10 @@ SceneStats road_scene(const WeatherCondition& c, int frames = 3) {
         }
         if (t_car < t_ground) {
           const double i = car_intensity(scene);
-          if (optics.detected(i, t_car, scene)) f.add(echo_at(t_car, i));
+          if (optics.detected(i, t_car, scene)) f.add(target_echo(t_car, i));
         } else if (t_ground < optics.max_range_m) {
           const double i = asphalt_intensity(scene);
-          if (optics.detected(i, t_ground, scene)) f.add(echo_at(t_ground, i, true));
+          if (optics.detected(i, t_ground, scene)) f.add(target_echo(t_ground, i, true));
         }
         Rng rng(kSeed + 7, stream);
         model.apply(f, rng);
@@ -347,7 +339,7 @@ TEST(WeatherModel, ClearLeavesFiringsExactlyUnchanged) {
     f.azimuth_deg = 0.37 * static_cast<double>(i);
     const auto n = static_cast<std::size_t>(make.uniform() * 9.0);
     for (std::size_t k = 0; k < n; ++k) {
-      f.add(echo_at(1.0 + 120.0 * make.uniform(), 255.0 * make.uniform(), make.uniform() < 0.5));
+      f.add(target_echo(1.0 + 120.0 * make.uniform(), 255.0 * make.uniform(), make.uniform() < 0.5));
     }
     Firing g = f;
     Rng rng(1, i);
@@ -363,7 +355,7 @@ TEST(WeatherModel, FogAttenuatesTwoWayAndMonotonicallyInMor) {
   double previous = 200.0;
   for (double mor : {1000.0, 200.0, 80.0, 40.0, 20.0}) {
     const WeatherModel model(WeatherCondition::fog(mor));
-    Firing f = firing_with({echo_at(10.1, 200.0)});
+    Firing f = firing_with({target_echo(10.1, 200.0)});
     Rng rng(kSeed, 3);
     model.apply(f, rng);
     double target = -1.0;
@@ -499,7 +491,7 @@ TEST(WeatherModel, FogEchoNeverBeyondTheFirstHardTarget) {
   for (double hard : {1.2, 2.0, 3.0, 4.0, 6.0, 8.0}) {
     std::size_t fog = 0;
     for (std::uint64_t i = 0; i < 5000; ++i) {
-      Firing f = firing_with({echo_at(hard, 250.0), echo_at(hard + 10.0, 250.0)});
+      Firing f = firing_with({target_echo(hard, 250.0), target_echo(hard + 10.0, 250.0)});
       Rng rng(kSeed, i);
       model.apply(f, rng);
       for (std::size_t k = 0; k < f.count; ++k) {
@@ -539,7 +531,7 @@ TEST(WeatherModel, SurvivalMatchesDirectDetectionOfTheAttenuatedEcho) {
     for (std::uint64_t i = 0; i < n; ++i) {
       Rng rng(kSeed, i);
       if (o.detected(k.intensity, k.range, rng)) {
-        Firing f = firing_with({echo_at(k.range, k.intensity)});
+        Firing f = firing_with({target_echo(k.range, k.intensity)});
         model.apply(f, rng);
         pipeline += count_source(f, EchoSource::target);
       }
@@ -595,7 +587,7 @@ TEST(WeatherModel, RainDropsOccludeAndWetGroundDarkens) {
   const double alpha = model.extinction_per_m();
   std::size_t with_drop = 0;
   for (std::uint64_t i = 0; i < 100000; ++i) {
-    Firing f = firing_with({echo_at(30.0, 200.0), echo_at(12.0, 100.0, true)});
+    Firing f = firing_with({target_echo(30.0, 200.0), target_echo(12.0, 100.0, true)});
     Rng rng(kSeed, i);
     model.apply(f, rng);
     double drop_loss = 1.0;
@@ -632,7 +624,7 @@ TEST(WeatherModel, DeterministicForTheSameRngState) {
     for (std::uint64_t i = 0; i < 20000; ++i) {
       Rng make(kSeed, i);
       Firing f =
-          firing_with({echo_at(2.0 + 40.0 * make.uniform(), 60.0 * make.uniform(), i % 2 == 0)});
+          firing_with({target_echo(2.0 + 40.0 * make.uniform(), 60.0 * make.uniform(), i % 2 == 0)});
       Firing g = f;
       Firing h = f;
       Rng r1(99, i);
@@ -655,7 +647,7 @@ TEST(WeatherModel, EchoCapAndRangesRespected) {
   for (std::uint64_t i = 0; i < 20000; ++i) {
     Firing full;
     for (std::size_t k = 0; k < kMaxEchoesPerFiring; ++k) {
-      full.add(echo_at(8.0 + static_cast<double>(k), 255.0));
+      full.add(target_echo(8.0 + static_cast<double>(k), 255.0));
     }
     Firing f = full;
     Rng rng(kSeed, i);

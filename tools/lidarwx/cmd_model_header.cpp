@@ -16,29 +16,6 @@
 namespace lidarwx::cli {
 namespace {
 
-/// The identity stored in a model file (offsets: docs/model-format.md).
-ModelIdentity stored_identity(const std::vector<std::uint8_t>& b) {
-  auto i32 = [&b](std::size_t o) {
-    return static_cast<std::int32_t>(static_cast<std::uint32_t>(b[o]) |
-                                     (static_cast<std::uint32_t>(b[o + 1]) << 8U) |
-                                     (static_cast<std::uint32_t>(b[o + 2]) << 16U) |
-                                     (static_cast<std::uint32_t>(b[o + 3]) << 24U));
-  };
-  ModelIdentity id;
-  id.feature_version = static_cast<std::uint16_t>(b[6] | (b[7] << 8U));
-  id.sensor = static_cast<SensorModel>(b[8]);
-  id.return_mode = static_cast<vlp16::ReturnMode>(b[9]);
-  id.dual_counting = static_cast<DualCounting>(b[10]);
-  id.roi.x_min_mm = i32(12);
-  id.roi.x_max_mm = i32(16);
-  id.roi.y_min_mm = i32(20);
-  id.roi.y_max_mm = i32(24);
-  id.roi.z_min_mm = i32(28);
-  id.roi.z_max_mm = i32(32);
-  id.roi.min_range_mm = static_cast<std::uint32_t>(i32(36));
-  return id;
-}
-
 void head(std::ostringstream& o, const LinearHead& h, const char* indent) {
   o << indent << "{{{";
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
@@ -109,14 +86,12 @@ Command add_model_header_command(CLI::App& app) {
       std::fprintf(stderr, "lidarwx model-header: %s: cannot read\n", a->model.c_str());
       return 1;
     }
-    if (bytes.size() < 40) {
-      std::fprintf(stderr, "lidarwx model-header: %s: %s\n", a->model.c_str(),
-                   to_string(ModelCheck::too_short));
-      return 1;
-    }
-    const ModelIdentity identity = stored_identity(bytes);
+    ModelIdentity identity;
     LinearWeatherModel model{};
-    const ModelCheck check = parse_model(bytes.data(), bytes.size(), identity, &model);
+    ModelCheck check = read_model_identity(bytes.data(), bytes.size(), &identity);
+    if (check == ModelCheck::ok) {
+      check = parse_model(bytes.data(), bytes.size(), identity, &model);
+    }
     if (check != ModelCheck::ok) {
       std::fprintf(stderr, "lidarwx model-header: %s: %s\n", a->model.c_str(), to_string(check));
       return 1;

@@ -39,10 +39,14 @@ std::array<double, kClassCount> probabilities(const FloatModel& model, const Fea
 }
 
 WeatherClass decide(const FloatModel& model, const FeatureVector& x) {
-  const WeatherClass best = predict(model, x);
-  const double p = probabilities(model, x)[static_cast<std::size_t>(best)];
-  return best != WeatherClass::clear && p <= kMinAlarmProbabilityQ16 / 65536.0 ? WeatherClass::clear
-                                                                               : best;
+  const std::array<double, kClassCount> m = margins(model, x);
+  std::size_t best = 0;  // as predict(): ties to the lower index
+  for (std::size_t c = 1; c < kClassCount; ++c) {
+    best = m[c] > m[best] ? c : best;
+  }
+  const double p = softmax(m, model.temperature)[best];
+  return best != 0 && p <= kMinAlarmProbabilityQ16 / 65536.0 ? WeatherClass::clear
+                                                              : static_cast<WeatherClass>(best);
 }
 
 double fit_temperature(const std::vector<std::array<double, kClassCount>>& margins,

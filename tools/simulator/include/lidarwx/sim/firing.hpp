@@ -25,6 +25,11 @@ struct SimEcho {
   bool ground = false;
 };
 
+/// An echo from a scene target (not fog or rain).
+inline SimEcho target_echo(double range_m, double intensity, bool ground = false) {
+  return SimEcho{range_m, intensity, EchoSource::target, ground};
+}
+
 inline constexpr std::size_t kMaxEchoesPerFiring = 8;
 
 struct Firing {
