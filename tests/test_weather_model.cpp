@@ -466,6 +466,27 @@ TEST(WeatherModelFile, RoundTrip) {
   }
 }
 
+// The stored identity is read back field by field, and only from a sound file.
+TEST(WeatherModelFile, StoredIdentityIsReadBack) {
+  ModelIdentity id;
+  id.return_mode = vlp16::ReturnMode::dual;
+  id.sensor = SensorModel::puck_hires;
+  id.dual_counting = DualCounting::distinct;
+  id.roi.x_max_mm = 15000;
+  id.roi.min_range_mm = 800;
+  std::vector<std::uint8_t> bytes = serialize(full_model(), id);
+  ModelIdentity back;
+  ASSERT_EQ(read_model_identity(bytes.data(), bytes.size(), &back), ModelCheck::ok);
+  EXPECT_TRUE(same_identity(back, id));
+  EXPECT_EQ(back.roi.x_max_mm, 15000);
+  EXPECT_EQ(back.roi.min_range_mm, 800U);
+  EXPECT_EQ(back.sensor, SensorModel::puck_hires);
+  EXPECT_FALSE(same_identity(back, ModelIdentity{}));
+  bytes[20] ^= 0x01;
+  EXPECT_EQ(read_model_identity(bytes.data(), bytes.size(), &back), ModelCheck::bad_crc);
+  EXPECT_EQ(read_model_identity(bytes.data(), 10, &back), ModelCheck::too_short);
+}
+
 TEST(WeatherModelFile, SerializeRefusals) {
   LinearWeatherModel m = full_model();
   std::array<std::uint8_t, kModelFileSize> buf{};
