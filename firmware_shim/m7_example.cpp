@@ -12,7 +12,7 @@ namespace vlp16 = lidarwx::vlp16;
 // Volatile sinks: the results must look used, or the optimiser drops the whole pipeline.
 volatile std::uint32_t g_frames = 0;
 volatile std::uint32_t g_coverage_cdeg = 0;
-volatile std::uint16_t g_valid_mask = 0;
+volatile std::uint64_t g_valid_mask = 0;
 volatile double g_features[LIDARWX_FEATURE_COUNT];
 
 namespace {

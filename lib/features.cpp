@@ -5,13 +5,13 @@
 namespace lidarwx {
 namespace {
 
-constexpr std::uint16_t bit(Feature f) {
-  return static_cast<std::uint16_t>(1U << static_cast<unsigned>(f));
+constexpr std::uint64_t bit(Feature f) {
+  return std::uint64_t{1} << static_cast<unsigned>(f);
 }
 
 void set(FeatureVector& v, Feature f, double value) {
   v.value[static_cast<std::size_t>(f)] = value;
-  v.valid_mask = static_cast<std::uint16_t>(v.valid_mask | bit(f));
+  v.valid_mask |= bit(f);
 }
 
 // One Jacobi rotation that zeroes a[p][q] (Numerical Recipes' stable form).
@@ -106,8 +106,16 @@ std::array<double, 3> axis_eigenvalues(const SymmetricEigen3& eigen) {
   return out;
 }
 
-FeatureVector compute_features(const RoiMoments& m) {
+FeatureVector compute_features(const RoiMoments& m, const IsolatedReturnCounts& isolated) {
   FeatureVector v{};
+  // Square roots: the counts are Poisson-like, and a linear model separates their roots
+  // better (their variance no longer grows with the rate). sqrt is correctly rounded.
+  for (std::size_t s = 0; s < kIsolationEchoSets; ++s) {
+    for (std::size_t b = 0; b < kIsolationBins; ++b) {
+      set(v, static_cast<Feature>(kPaperFeatureCount + s * kIsolationBins + b),
+          std::sqrt(static_cast<double>(isolated.count[s][b])));
+    }
+  }
   set(v, Feature::n_echo1, static_cast<double>(m.count[0]));
   set(v, Feature::n_echo2, static_cast<double>(m.count[1]));
   set(v, Feature::n_echo3, static_cast<double>(m.count[2]));

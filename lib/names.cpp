@@ -45,6 +45,24 @@ const char* feature_name(Feature feature) {
     case Feature::eig_x: return "eig_x";
     case Feature::eig_y: return "eig_y";
     case Feature::eig_z: return "eig_z";
+    case Feature::iso1_r0_i0: return "iso1_r0_i0";
+    case Feature::iso1_r0_i1: return "iso1_r0_i1";
+    case Feature::iso1_r0_i2: return "iso1_r0_i2";
+    case Feature::iso1_r1_i0: return "iso1_r1_i0";
+    case Feature::iso1_r1_i1: return "iso1_r1_i1";
+    case Feature::iso1_r1_i2: return "iso1_r1_i2";
+    case Feature::iso1_r2_i0: return "iso1_r2_i0";
+    case Feature::iso1_r2_i1: return "iso1_r2_i1";
+    case Feature::iso1_r2_i2: return "iso1_r2_i2";
+    case Feature::iso2_r0_i0: return "iso2_r0_i0";
+    case Feature::iso2_r0_i1: return "iso2_r0_i1";
+    case Feature::iso2_r0_i2: return "iso2_r0_i2";
+    case Feature::iso2_r1_i0: return "iso2_r1_i0";
+    case Feature::iso2_r1_i1: return "iso2_r1_i1";
+    case Feature::iso2_r1_i2: return "iso2_r1_i2";
+    case Feature::iso2_r2_i0: return "iso2_r2_i0";
+    case Feature::iso2_r2_i1: return "iso2_r2_i1";
+    case Feature::iso2_r2_i2: return "iso2_r2_i2";
   }
   return "unknown_feature";
 }

@@ -55,6 +55,7 @@ Status SensorPipeline::configure(const PipelineConfig& config) {
   geometry_ = sensor_ == SensorModel::unknown ? &kVlp16Geometry : laser_geometry(sensor_);
   prefilter_.configure(config_.roi, *geometry_);
   accumulator_.reset();
+  isolated_.reset();
   detector_.reset();
   counters_ = DecodeCounters{};
   frame_ = FrameInfo{};
@@ -92,6 +93,7 @@ struct SensorPipeline::PointVisitor {
     }
     if (self.config_.roi.contains(p)) {
       self.accumulator_.add(p);
+      self.isolated_.add(p);
     }
   }
 };
@@ -104,6 +106,7 @@ struct SensorPipeline::PointVisitor {
                                     vlp16::interpolate_azimuth(azimuth, step, record), echo);
   if (config_.roi.contains(p)) {
     accumulator_.add(p);
+    isolated_.add(p);
   }
 }
 
@@ -297,6 +300,7 @@ void SensorPipeline::start_frame(bool begun_at_cut) {
   frame_.sensor = sensor_;
   frame_.return_mode = mode;
   accumulator_.reset();
+  isolated_.reset();
   frame_open_ = true;
 }
 
@@ -315,7 +319,8 @@ void SensorPipeline::finish_frame(bool ended_at_cut) {
   out.info.complete = out.info.begun_at_cut && ended_at_cut && !out.info.overlong &&
                       out.info.missing_packets == 0U && out.info.coverage_cdeg == kFullTurnCdeg;
   out.moments = accumulator_.moments(config_.dual_counting);
-  out.features = compute_features(out.moments);
+  out.isolated = isolated_.counts();
+  out.features = compute_features(out.moments, out.isolated);
   count_up(counters_.frames);
   if (!out.info.complete) {
     count_up(counters_.incomplete_frames);

@@ -53,6 +53,11 @@ constexpr std::array<std::uint32_t, 257> kExp2Table = make_exp2_table();
 static_assert(kExp2Table[0] == (1U << 30), "2^0");
 static_assert(kExp2Table[256] == (1U << 29), "2^-1");
 
+// |w z| <= 2^31 * 2^23 per term and the bias <= 2^47: the accumulator stays below 2^63.
+static_assert(kFeatureCount * (std::uint64_t{1} << 54) + (std::uint64_t{1} << 47) <
+                  (std::uint64_t{1} << 63),
+              "linear head accumulator may overflow");
+
 std::int64_t evaluate(const LinearHead& head, const std::array<std::int32_t, kFeatureCount>& z) {
   std::int64_t acc = static_cast<std::int64_t>(head.bias_q16) * (std::int64_t{1} << kZFracBits);
   for (std::size_t f = 0; f < kFeatureCount; ++f) {

@@ -70,8 +70,10 @@ TEST(Eigen3x3, EigenvaluesAttachToTheAxisTheirVectorIsClosestTo) {
 }
 
 TEST(Features, AnEmptyRoiGivesZeroCountsAndNoOtherValidFeature) {
-  const FeatureVector v = compute_features(RoiMoments{});
-  EXPECT_EQ(v.valid_mask, 0b111U);
+  const FeatureVector v = compute_features(RoiMoments{}, IsolatedReturnCounts{});
+  // The echo counts and the isolated-return counts are defined, nothing else.
+  const std::uint64_t isolated_bits = ((std::uint64_t{1} << 18) - 1U) << kPaperFeatureCount;
+  EXPECT_EQ(v.valid_mask, 0b111U | isolated_bits);
   for (double x : v.value) {
     EXPECT_EQ(x, 0.0);
     EXPECT_FALSE(std::isnan(x));
@@ -84,7 +86,7 @@ TEST(Features, OnlyEcho1PresentLeavesEcho2MeanUndefined) {
   m.sum_range_mm[0] = 6000;
   m.sum_intensity = 20;
   m.sum_intensity_sq = 200;
-  const FeatureVector v = compute_features(m);
+  const FeatureVector v = compute_features(m, IsolatedReturnCounts{});
   EXPECT_TRUE(v.valid(Feature::mean_r_echo1));
   EXPECT_DOUBLE_EQ(v[Feature::mean_r_echo1], 3.0);
   EXPECT_FALSE(v.valid(Feature::mean_r_echo2));

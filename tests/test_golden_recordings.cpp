@@ -1,4 +1,4 @@
-// Golden tests on real recordings: frame bookkeeping and all 16 features, compared
+// Golden tests on real recordings: frame bookkeeping and every feature, compared
 // bit for bit (IEEE-754 bit patterns) with files committed in tests/data/golden. The same
 // files are checked by the aarch64 build under qemu, which proves the feature arithmetic
 // is identical across targets. Regenerate with LIDARWX_UPDATE_GOLDEN=1 after an intended
@@ -35,7 +35,7 @@ PipelineConfig config_for(const std::string& roi) {
 std::string render(const std::vector<FrameResult>& frames) {
   std::ostringstream out;
   out << "# index complete begun ended coverage_cdeg packets missing valid_mask "
-         "then the 16 features as IEEE-754 binary64 bit patterns\n";
+         "then every feature as IEEE-754 binary64 bit patterns\n";
   for (const FrameResult& f : frames) {
     out << f.info.index << ' ' << f.info.complete << ' ' << f.info.begun_at_cut << ' '
         << f.info.ended_at_cut << ' ' << f.info.coverage_cdeg << ' ' << f.info.packets << ' '

@@ -54,10 +54,14 @@ TEST(Crc32, IncrementalEqualsOneShot) {
 struct Range {
   double lo, hi;
 };
-// Plausible training ranges of the 16 features (docs/features.md units).
+// Plausible training ranges of the features (docs/features.md units); the square roots of
+// isolated-return counts reach about 60.
 constexpr std::array<Range, kFeatureCount> kRanges = {{
     {0, 20000}, {0, 20000}, {0, 10}, {0, 20}, {0, 20}, {0, 20}, {1, 2}, {0, 0.25},
-    {0, 20}, {-90, 90}, {-15, 15}, {0, 10000}, {0, 255}, {0, 100}, {0, 100}, {0, 100}}};
+    {0, 20}, {-90, 90}, {-15, 15}, {0, 10000}, {0, 255}, {0, 100}, {0, 100}, {0, 100},
+    {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60},
+    {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}}};
+static_assert(kFeatureCount == 34, "one range per feature");
 
 struct DoubleModel {
   std::array<double, kFeatureCount> mu{}, s{};
@@ -530,9 +534,16 @@ TEST(WeatherModelFile, WrongSizeMagicVersionAndRanges) {
   reseal(magic);
   EXPECT_EQ(parse_model(magic.data(), magic.size(), id, nullptr), ModelCheck::bad_magic);
   std::vector<std::uint8_t> version = bytes;
-  version[4] = 2;
+  version[4] = 3;
   reseal(version);
   EXPECT_EQ(parse_model(version.data(), version.size(), id, nullptr),
+            ModelCheck::unsupported_version);
+  // A format-1 file (16 features, 652 bytes) is refused by its version, not misread.
+  std::vector<std::uint8_t> format1(bytes.begin(), bytes.begin() + 652 - 4);
+  format1[4] = 1;
+  format1.resize(652);
+  reseal(format1);
+  EXPECT_EQ(parse_model(format1.data(), format1.size(), id, nullptr),
             ModelCheck::unsupported_version);
 
   std::vector<std::uint8_t> range = bytes;

@@ -12,10 +12,14 @@ out=$2
 root=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out"
 "$bin" dataset build "$root/tools/datasets/weather_v1.toml" --out "$out/dataset" > /dev/null 2>&1
+# The two trainings are independent: run them side by side (each is single-threaded).
+for mode in dual strongest; do
+  "$bin" train --data "$out/dataset" --return-mode $mode --classifier best \
+    --out "$out/vlp16_$mode.lwxm" > "$out/train_$mode.txt" &
+done
+wait %1 && wait %2
 for mode in dual strongest; do
   name=$([[ $mode == dual ]] && echo Vlp16Dual || echo Vlp16Strongest)
-  "$bin" train --data "$out/dataset" --return-mode $mode --classifier best \
-    --out "$out/vlp16_$mode.lwxm" > "$out/train_$mode.txt"
   # The header names its source the way the committed one does.
   (cd "$out" && "$bin" model-header "vlp16_$mode.lwxm" --name $name --out "vlp16_$mode.hpp")
   sed -i "s|model-header vlp16_$mode.lwxm|model-header models/vlp16_$mode.lwxm|" "$out/vlp16_$mode.hpp"

@@ -1,5 +1,7 @@
-// The paper's 16 per-frame features (Heinzler et al. 2019, table I), computed at frame
-// end from RoiMoments. Definitions and units: docs/features.md.
+// The per-frame features, computed at frame end: the paper's 16 (Heinzler et al. 2019,
+// table I) from RoiMoments, then 18 counts of isolated returns (isolated_returns.hpp) per
+// echo set, range bin and intensity bin, as square roots. Definitions and units:
+// docs/features.md.
 //
 // Arithmetic: integer moments, then IEEE-754 binary64 +, -, *, / and sqrt only (no libm
 // transcendental, no FMA contraction: the build passes -ffp-contract=off), so a feature
@@ -10,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lidarwx/isolated_returns.hpp"
 #include "lidarwx/roi.hpp"
 
 namespace lidarwx {
@@ -31,22 +34,46 @@ enum class Feature : std::uint8_t {
   eig_x,           ///< m^2, covariance eigenvalue attached to x
   eig_y,           ///< m^2, attached to y
   eig_z,           ///< m^2, attached to z
+  iso1_r0_i0,  ///< sqrt(count): isolated strongest returns, < 2 m, intensity 0
+  iso1_r0_i1,  ///< sqrt(count): isolated strongest returns, < 2 m, intensity 1..2
+  iso1_r0_i2,  ///< sqrt(count): isolated strongest returns, < 2 m, intensity >= 3
+  iso1_r1_i0,  ///< sqrt(count): isolated strongest returns, 2..4 m, intensity 0
+  iso1_r1_i1,  ///< sqrt(count): isolated strongest returns, 2..4 m, intensity 1..2
+  iso1_r1_i2,  ///< sqrt(count): isolated strongest returns, 2..4 m, intensity >= 3
+  iso1_r2_i0,  ///< sqrt(count): isolated strongest returns, >= 4 m, intensity 0
+  iso1_r2_i1,  ///< sqrt(count): isolated strongest returns, >= 4 m, intensity 1..2
+  iso1_r2_i2,  ///< sqrt(count): isolated strongest returns, >= 4 m, intensity >= 3
+  iso2_r0_i0,  ///< sqrt(count): isolated differing last returns (dual), < 2 m, intensity 0
+  iso2_r0_i1,  ///< sqrt(count): isolated differing last returns (dual), < 2 m, intensity 1..2
+  iso2_r0_i2,  ///< sqrt(count): isolated differing last returns (dual), < 2 m, intensity >= 3
+  iso2_r1_i0,  ///< sqrt(count): isolated differing last returns (dual), 2..4 m, intensity 0
+  iso2_r1_i1,  ///< sqrt(count): isolated differing last returns (dual), 2..4 m, intensity 1..2
+  iso2_r1_i2,  ///< sqrt(count): isolated differing last returns (dual), 2..4 m, intensity >= 3
+  iso2_r2_i0,  ///< sqrt(count): isolated differing last returns (dual), >= 4 m, intensity 0
+  iso2_r2_i1,  ///< sqrt(count): isolated differing last returns (dual), >= 4 m, intensity 1..2
+  iso2_r2_i2,  ///< sqrt(count): isolated differing last returns (dual), >= 4 m, intensity >= 3
 };
 
-inline constexpr std::size_t kFeatureCount = 16;
+/// The paper's features come first; the isolated-return counts follow in
+/// IsolatedReturnCounts order (set, then range bin, then intensity bin).
+inline constexpr std::size_t kPaperFeatureCount = 16;
+inline constexpr std::size_t kFeatureCount =
+    kPaperFeatureCount + kIsolationEchoSets * kIsolationBins;
+static_assert(kFeatureCount <= 64, "valid_mask has 64 bits");
 
 /// Column name of a feature, e.g. "mean_r_echo1". Never null.
 const char* feature_name(Feature feature);
 /// Version of the feature definitions; models record the version they were trained on.
-inline constexpr std::uint16_t kFeatureDefinitionVersion = 1;
+/// 1: the paper's 16 features; 2: plus the 18 isolated-return counts.
+inline constexpr std::uint16_t kFeatureDefinitionVersion = 2;
 
 struct FeatureVector {
   std::array<double, kFeatureCount> value{};  ///< 0.0 where not valid, never NaN
-  std::uint16_t valid_mask = 0;               ///< bit f set when feature f is defined
+  std::uint64_t valid_mask = 0;               ///< bit f set when feature f is defined
 
   double operator[](Feature f) const { return value[static_cast<std::size_t>(f)]; }
   bool valid(Feature f) const {
-    return (valid_mask & (1U << static_cast<unsigned>(f))) != 0U;
+    return (valid_mask & (std::uint64_t{1} << static_cast<unsigned>(f))) != 0U;
   }
 };
 
@@ -64,8 +91,8 @@ SymmetricEigen3 eigen_symmetric3(const std::array<std::array<double, 3>, 3>& mat
 std::array<double, 3> axis_eigenvalues(const SymmetricEigen3& eigen);
 
 /// Features of one frame. Empty sets give value 0 and a cleared valid bit:
-/// mean_r_echoK needs NK > 0; features 7..16 need at least one sample.
-/// Time: O(1) (Jacobi bounded). Memory: stack only.
-FeatureVector compute_features(const RoiMoments& moments);
+/// mean_r_echoK needs NK > 0; features 7..16 need at least one sample; the isolated-return
+/// counts are always valid. Time: O(1) (Jacobi bounded). Memory: stack only.
+FeatureVector compute_features(const RoiMoments& moments, const IsolatedReturnCounts& isolated);
 
 }  // namespace lidarwx

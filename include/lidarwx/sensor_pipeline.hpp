@@ -1,5 +1,5 @@
 // Per-sensor processing: raw UDP payloads in, one FrameResult (frame bookkeeping plus the
-// 16 features of its ROI returns) per revolution out. Points are never stored: the ROI
+// kFeatureCount features of its ROI returns) per revolution out. Points are never stored: the ROI
 // accumulator keeps integer moments only.
 //
 // Memory: sizeof(SensorPipeline) (2104 bytes on x86-64, see docs/performance.md), no heap.
@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "lidarwx/features.hpp"
+#include "lidarwx/isolated_returns.hpp"
 #include "lidarwx/point_buffer.hpp"
 #include "lidarwx/roi.hpp"
 #include "lidarwx/sensor_detector.hpp"
@@ -82,6 +83,7 @@ struct FrameInfo {
 struct FrameResult {
   FrameInfo info{};
   RoiMoments moments{};
+  IsolatedReturnCounts isolated{};
   FeatureVector features{};
 };
 
@@ -147,6 +149,7 @@ class SensorPipeline {
   const LaserGeometry* geometry_ = &kVlp16Geometry;
   RoiPrefilter prefilter_{};
   RoiAccumulator accumulator_{};
+  IsolatedReturnCounter isolated_{};
   SensorDetector detector_{};
   SensorModel sensor_ = SensorModel::unknown;
   DecodeCounters counters_{};

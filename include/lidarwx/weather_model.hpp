@@ -1,11 +1,11 @@
-// Device-side fixed-point linear weather model: clear / rain / fog from the 16 features of
-// one frame, a calibrated confidence, and optional regression heads (MOR in fog, rain rate
+// Device-side fixed-point linear weather model: clear / rain / fog from the kFeatureCount
+// features of one frame, a calibrated confidence, and optional regression heads (MOR in fog, rain rate
 // in rain). The weights are trained on the host (liblinear, one-vs-rest); this file only
 // evaluates them. Byte layout of a model file: docs/model-format.md.
 //
 // Pipeline: FeatureVector (double) --quantize_features--> QuantizedFeatures (int32)
 //           --classify--> WeatherDecision. quantize_features() is the only double -> fixed
-//           step; classify() is integer only. No heap, no exceptions, O(16 * 5) per frame.
+//           step; classify() is integer only. No heap, no exceptions, O(kFeatureCount * 5) per frame.
 //
 // Scaling and overflow behaviour (all shifts are rounding shifts, round half up:
 // (v >> s) + ((v >> (s - 1)) & 1); >> of a negative value is arithmetic, as on every
@@ -25,8 +25,8 @@
 //  * Linear head (a class or a regression output): weights w_q and bias b_q are int32 in
 //    Q15.16 (|w| < 32768, step 2^-16 = kWeightFracBits). The int64 accumulator in Q32.32:
 //      acc = (int64(b_q) << 16) + sum_f int64(w_q[f]) * z_q[f]
-//    |w_q * z_q| <= 2^31 * 2^23 = 2^54, 16 terms <= 2^58, bias <= 2^47: |acc| < 2^59,
-//    so the accumulator cannot overflow.
+//    |w_q * z_q| <= 2^31 * 2^23 = 2^54, 34 terms < 2^59.1, bias <= 2^47: |acc| < 2^60,
+//    so the accumulator cannot overflow (static_assert in weather_model.cpp).
 //  * Calibration (softmax over the three class margins, base 2): per class
 //      l_c = sat32(rshift(sat32(rshift(score_c, 16)) * calibration_q16[c], 16))   (Q16, bits)
 //    i.e. calibration_q16[c] = round(log2(e) / T_c * 2^16) for a temperature T_c; the
@@ -109,7 +109,7 @@ struct QuantizedFeatures {
 std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped);
 
 /// x_q of every feature (fill_q where the valid bit is clear); *clipped (may be null) counts
-/// saturated values. invalid_argument when out is null. Time: O(16).
+/// saturated values. invalid_argument when out is null. Time: O(kFeatureCount).
 Status quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
                          QuantizedFeatures* out, std::uint32_t* clipped);
 
@@ -135,7 +135,7 @@ struct WeatherDecision {
 std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling,
                          std::uint8_t* saturated);
 
-/// Integer-only evaluation of the model. Time: O(16 * 5), stack only.
+/// Integer-only evaluation of the model. Time: O(kFeatureCount * 5), stack only.
 WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherModel& model);
 
 /// Softmax of the calibrated margins (see the header comment) in Q0.16.
@@ -156,8 +156,11 @@ struct ModelIdentity {
   std::uint16_t feature_version = kFeatureDefinitionVersion;
 };
 
-inline constexpr std::uint16_t kModelFormatVersion = 1;
-inline constexpr std::size_t kModelFileSize = 652;  ///< bytes, CRC included
+/// 1: 16 features (652 bytes); 2: kFeatureCount features.
+inline constexpr std::uint16_t kModelFormatVersion = 2;
+/// Header 12 + ROI 28 + scaling 16 per feature + 5 heads of (features + 1) int32 +
+/// calibration 12 + CRC 4 bytes: 1300 bytes for 34 features.
+inline constexpr std::size_t kModelFileSize = 76 + 36 * kFeatureCount;
 
 enum class ModelCheck : std::uint8_t {
   ok = 0,

@@ -12,6 +12,48 @@ struct Sample {
   int echo;
 };
 
+// Isolated-return counts: per echo set and laser, the ROI returns in firing order; a
+// return is isolated when neither list neighbour is within 0.6 deg and 0.5 m of it.
+void reference_isolation(const std::vector<Point>& frame_points, const RoiBox& roi,
+                         ReferenceFeatures& f) {
+  std::vector<Point> rows[2][32];
+  for (const Point& p : frame_points) {
+    if (!roi.contains(p)) {
+      continue;
+    }
+    if ((p.echo & kEcho1) != 0) {
+      rows[0][p.laser % 32].push_back(p);
+    } else if (p.echo == kEcho2) {
+      rows[1][p.laser % 32].push_back(p);
+    }
+  }
+  auto neighbours = [](const Point& earlier, const Point& later) {
+    const int gap = (later.azimuth_cdeg - earlier.azimuth_cdeg + 36000) % 36000;
+    const double dd = std::fabs(static_cast<double>(later.distance_mm) - earlier.distance_mm);
+    return gap <= 60 && dd <= 500.0;
+  };
+  std::array<double, 18> count{};
+  for (int set = 0; set < 2; ++set) {
+    for (const auto& row : rows[set]) {
+      for (std::size_t i = 0; i < row.size(); ++i) {
+        const bool confirmed = (i > 0 && neighbours(row[i - 1], row[i])) ||
+                               (i + 1 < row.size() && neighbours(row[i], row[i + 1]));
+        if (confirmed) {
+          continue;
+        }
+        const double r = row[i].distance_mm / 1000.0;
+        const int rb = r < 2.0 ? 0 : (r < 4.0 ? 1 : 2);
+        const int ib = row[i].intensity == 0 ? 0 : (row[i].intensity <= 2 ? 1 : 2);
+        count[static_cast<std::size_t>(set * 9 + rb * 3 + ib)] += 1.0;
+      }
+    }
+  }
+  for (std::size_t b = 0; b < count.size(); ++b) {
+    f.value[kPaperFeatureCount + b] = std::sqrt(count[b]);
+    f.valid[kPaperFeatureCount + b] = true;
+  }
+}
+
 }  // namespace
 
 ReferenceFeatures reference_features(const std::vector<Point>& frame_points, const RoiBox& roi,
@@ -41,6 +83,7 @@ ReferenceFeatures reference_features(const std::vector<Point>& frame_points, con
     }
   }
   ReferenceFeatures f;
+  reference_isolation(frame_points, roi, f);
   std::array<double, 3> n_echo{};
   std::array<double, 3> sum_r_echo{};
   for (const Sample& s : samples) {

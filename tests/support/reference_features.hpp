@@ -1,18 +1,20 @@
-// The 16 features computed the obvious way, in double precision, from a list of points
-// (two-pass means and variances, Eigen's SelfAdjointEigenSolver for the covariance).
+// The features computed the obvious way, in double precision, from a list of points
+// (two-pass means and variances, Eigen's SelfAdjointEigenSolver for the covariance; the
+// isolated returns by looking at each return's neighbours in per-laser lists).
 #pragma once
 
 #include <array>
 #include <vector>
 
+#include "lidarwx/features.hpp"
 #include "lidarwx/point.hpp"
 #include "lidarwx/roi.hpp"
 
 namespace lidarwx::test {
 
 struct ReferenceFeatures {
-  std::array<double, 16> value{};
-  std::array<bool, 16> valid{};
+  std::array<double, kFeatureCount> value{};
+  std::array<bool, kFeatureCount> valid{};
 };
 
 /// Features of the ROI points of one frame, given as decoded Points (all points of the

@@ -30,7 +30,7 @@ void print_time(std::int64_t us, bool csv) {
 Command add_features_command(CLI::App& app) {
   auto args = std::make_shared<FeaturesArgs>();
   CLI::App* sub = app.add_subcommand(
-      "features", "Print the 16 ROI features per frame (docs/features.md); empty = undefined");
+      "features", "Print the ROI features per frame (docs/features.md); empty = undefined");
   sub->add_option("FILE", args->file, "pcap, pcapng or raw 1206-byte payload file")->required();
   sub->add_option("--format", args->format, "table or csv")
       ->check(CLI::IsMember({"table", "csv"}))

@@ -32,7 +32,7 @@ Command add_train_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "Model file (.lwxm)")->required();
   cmd->add_option("--classifier", a->classifier,
                   "svm (liblinear, the paper's), softmax (multinomial logistic regression) or "
-                  "best (the one that cross-validates better)")
+                  "best (softmax unless the SVM cross-validates more than 0.01 better)")
       ->check(CLI::IsMember({"svm", "softmax", "best"}))
       ->capture_default_str();
   return [a]() {

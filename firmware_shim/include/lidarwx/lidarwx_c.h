@@ -19,7 +19,7 @@ extern "C" {
 #define LIDARWX_BUFFER_FULL 2
 #define LIDARWX_UNSUPPORTED 3
 
-#define LIDARWX_FEATURE_COUNT 16
+#define LIDARWX_FEATURE_COUNT 34
 /* Pass as host_time_us when no host time is known (the packet's hour is used as is). */
 #define LIDARWX_NO_HOST_TIME INT64_MIN
 
@@ -48,7 +48,7 @@ typedef struct lidarwx_frame {
   uint32_t missing_packets;
   int64_t start_time_us;
   int64_t end_time_us;
-  uint16_t valid_mask;     /* bit f set when features[f] is defined */
+  uint64_t valid_mask;     /* bit f set when features[f] is defined */
   double features[LIDARWX_FEATURE_COUNT];  /* order and units: docs/features.md */
 } lidarwx_frame_t;
 

@@ -88,7 +88,7 @@ bool read_frames(const std::string& path, std::vector<Frame>* frames, std::strin
     }
     frame.mor_m = mor >= 0 ? std::strtod(cell(mor).c_str(), nullptr) : 0.0;
     frame.rain_mm_h = rain >= 0 ? std::strtod(cell(rain).c_str(), nullptr) : 0.0;
-    frame.features.valid_mask = static_cast<std::uint16_t>(std::strtoul(cell(mask).c_str(), nullptr, 10));
+    frame.features.valid_mask = std::strtoull(cell(mask).c_str(), nullptr, 10);
     for (std::size_t f = 0; f < kFeatureCount; ++f) {
       frame.features.value[f] = std::strtod(cell(feature[f]).c_str(), nullptr);
     }

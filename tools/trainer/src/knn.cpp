@@ -1,4 +1,5 @@
-// The paper's kNN baseline, host only: brute force over the training frames.
+// The paper's kNN baseline, host only: brute force over the training frames, on the
+// paper's 16 features (the isolated-return counts are this project's addition).
 #include <algorithm>
 
 #include "lidarwx/train/training.hpp"
@@ -25,7 +26,7 @@ WeatherClass KnnClassifier::predict(const FeatureVector& x) const {
   std::vector<std::pair<double, std::size_t>> distance(z_.size());
   for (std::size_t i = 0; i < z_.size(); ++i) {
     double d = 0.0;
-    for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    for (std::size_t f = 0; f < kPaperFeatureCount; ++f) {
       d += (z_[i][f] - q[f]) * (z_[i][f] - q[f]);
     }
     distance[i] = {d, i};  // ties broken by training order: deterministic

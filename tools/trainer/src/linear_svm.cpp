@@ -52,7 +52,7 @@ FloatModel standardisation_of(const std::vector<Frame>& frames) {
 FloatModel fit(const std::vector<Frame>& frames, double cost) {
   FloatModel model;
   standardisation(frames, &model);
-  const std::size_t row = kFeatureCount + 2;  // 16 features, bias, terminator
+  const std::size_t row = kFeatureCount + 2;  // features, bias, terminator
   std::vector<feature_node> nodes(frames.size() * row);
   std::vector<feature_node*> x(frames.size());
   std::vector<double> y(frames.size());
@@ -191,19 +191,25 @@ TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier)
       oof_truth.push_back(std::move(truth));
     }
   }
-  // The family with the best score; in it, the smallest C (the strongest regularisation)
-  // within kCostTolerance of its best: scores that close are within the noise of a few
-  // dozen validation sources, and the simpler model carries better to recordings unlike
-  // the training scenes.
-  std::size_t top = 0;
-  for (std::size_t i = 1; i < result.cv.size(); ++i) {
-    top = result.cv[i].mean_iou > result.cv[top].mean_iou ? i : top;
-  }
-  result.classifier = result.cv[top].classifier;
-  double best = 0.0;
-  for (const CvScore& s : result.cv) {
-    best = s.classifier == result.classifier ? std::fmax(best, s.mean_iou) : best;
-  }
+  // The family: softmax regression unless the SVM's best score beats softmax's best by
+  // more than kCostTolerance (scores that close are within the noise of a few dozen
+  // validation sources, and softmax's probabilities are its own maximum-likelihood fit,
+  // not a temperature laid over hinge-loss margins). In the family, the smallest C (the
+  // strongest regularisation) within kCostTolerance of its best: the simpler model
+  // carries better to recordings unlike the training scenes.
+  auto family_best = [&result](Classifier family) {
+    double b = -1.0;
+    for (const CvScore& s : result.cv) {
+      b = s.classifier == family ? std::fmax(b, s.mean_iou) : b;
+    }
+    return b;  // -1 when the family was not trained
+  };
+  const double svm_best = family_best(Classifier::svm);
+  const double softmax_best = family_best(Classifier::softmax);
+  result.classifier = softmax_best >= 0.0 && !(svm_best > softmax_best + kCostTolerance)
+                          ? Classifier::softmax
+                          : Classifier::svm;
+  const double best = result.classifier == Classifier::svm ? svm_best : softmax_best;
   std::size_t chosen = 0;
   while (result.cv[chosen].classifier != result.classifier ||
          result.cv[chosen].mean_iou < best - kCostTolerance) {

@@ -1,0 +1,79 @@
+// Isolated returns: ROI returns that no azimuth neighbour of the same laser confirms.
+//
+// A hard surface is seen by consecutive firings of a laser at nearly the same range; a
+// raindrop or a fog return is drawn afresh for every firing. So a return with neither its
+// previous nor its next firing (same laser, same echo set, inside the ROI) within
+// kRangeToleranceMm is "isolated". The counts per range and intensity bin are the
+// weather features of definition version 2 (docs/features.md). Clutter on the vehicle or
+// in the room is coherent and adds little; real mixed pixels at edges are bright or far.
+//
+// Streaming: one pending return per (echo set, laser) waits for its next firing, so each
+// return is settled in O(1) and nothing is stored per frame. Memory: 2 x 32 x 8 bytes of
+// pending returns and 72 bytes of counts. No heap, integer only.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "lidarwx/point.hpp"
+
+namespace lidarwx {
+
+/// Echo sets: 0 = strongest (echo bit 1: every single-return point, and identical pairs),
+/// 1 = a last return that differs from the strongest (dual mode only).
+inline constexpr std::size_t kIsolationEchoSets = 2;
+/// Range bins [0, 2) m, [2, 4) m, [4, inf) m times intensity bins 0, 1..2, >= 3.
+inline constexpr std::size_t kIsolationRangeBins = 3;
+inline constexpr std::size_t kIsolationIntensityBins = 3;
+inline constexpr std::size_t kIsolationBins = kIsolationRangeBins * kIsolationIntensityBins;
+inline constexpr std::uint32_t kIsolationRangeEdgeMm[2] = {2000, 4000};
+inline constexpr std::uint8_t kIsolationIntensityEdge[2] = {1, 3};
+
+struct IsolatedReturnCounts {
+  /// count[set][range_bin * kIsolationIntensityBins + intensity_bin]
+  std::array<std::array<std::uint32_t, kIsolationBins>, kIsolationEchoSets> count{};
+};
+
+class IsolatedReturnCounter {
+ public:
+  /// Two returns are azimuth neighbours when the later one is at most this far on (mod
+  /// 360 deg): 0.6 deg covers one firing step at up to 1200 rpm plus interpolation.
+  static constexpr std::uint32_t kMaxNeighbourGapCdeg = 60;
+  /// ... and confirm each other when their ranges differ by at most this.
+  static constexpr std::uint32_t kRangeToleranceMm = 500;
+  /// Laser index is taken modulo this (VLP-16: 16, HDL-32E: 32).
+  static constexpr std::size_t kMaxLasers = 32;
+
+  void reset() { *this = IsolatedReturnCounter{}; }
+
+  /// Adds a point known to be inside the ROI, in firing order. Time: O(1).
+  void add(const Point& p) {
+    if ((p.echo & kEcho1) != 0U) {
+      add_to_set(0, p);
+    } else if (p.echo == kEcho2) {
+      add_to_set(1, p);
+    }
+  }
+
+  /// Counts of the frame so far, the returns still waiting for a neighbour settled as
+  /// they stand (at frame end nothing follows them). Time: O(64).
+  IsolatedReturnCounts counts() const;
+
+ private:
+  enum : std::uint8_t { kEmpty = 0, kUnconfirmed = 1, kConfirmed = 2 };
+  struct Pending {
+    std::uint32_t distance_mm = 0;
+    std::uint16_t azimuth_cdeg = 0;
+    std::uint8_t intensity = 0;
+    std::uint8_t state = kEmpty;
+  };
+
+  static std::size_t bin(const Pending& p);
+  void add_to_set(std::size_t set, const Point& p);
+
+  std::array<std::array<Pending, kMaxLasers>, kIsolationEchoSets> pending_{};
+  IsolatedReturnCounts counts_{};
+};
+
+}  // namespace lidarwx
