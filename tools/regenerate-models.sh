@@ -13,11 +13,13 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out"
 "$bin" dataset build "$root/tools/datasets/weather_v1.toml" --out "$out/dataset" > /dev/null 2>&1
 # The two trainings are independent: run them side by side (each is single-threaded).
+pids=()
 for mode in dual strongest; do
   "$bin" train --data "$out/dataset" --return-mode $mode --classifier best \
     --out "$out/vlp16_$mode.lwxm" > "$out/train_$mode.txt" &
+  pids+=($!)
 done
-wait %1 && wait %2
+for pid in "${pids[@]}"; do wait "$pid"; done  # set -e: a failed training fails here
 for mode in dual strongest; do
   name=$([[ $mode == dual ]] && echo Vlp16Dual || echo Vlp16Strongest)
   # The header names its source the way the committed one does.

@@ -64,8 +64,14 @@ with tempfile.TemporaryDirectory() as tmp:
     explicit = run("classify", fog, "--model", dual_model)
     check("--model with the shipped file gives the same rows", explicit.stdout == out.stdout)
 
-    # No weather alarm on the real clear recordings seen as dual return (the shipped
-    # strongest-return model does not meet this yet: docs/model-card.md).
+    # No weather alarm on the real clear recordings seen as dual return, and on the einride
+    # recording as recorded (strongest return). The shipped strongest-return model calls
+    # one veloview frame of eight fog, so veloview is checked in dual only
+    # (docs/model-card.md).
+    got = list(csv.DictReader(io.StringIO(run("classify", os.path.join(DATA, "einride_strongest_400pkts.bin")).stdout)))
+    called = [r["class"] for r in got if r["complete"] == "1"]
+    check("real clear recording einride_strongest_400pkts.bin, strongest return: every complete frame clear",
+          called and all(c == "clear" for c in called), called)
     for name in ("einride_strongest_400pkts.bin", "veloview_strongest_20hz_first400.pcap"):
         dual = os.path.join(tmp, name + ".dual.pcap")
         run("simulate", "--in", os.path.join(DATA, name), "--clear", "--out", dual)
