@@ -84,9 +84,14 @@ int main(int argc, char** argv) {
   // The VM runs under software emulation on a shared host: single frames may arrive late
   // (a 250 ms stall of the emulated CPU was seen in CI), so only the mean cycle is checked
   // here; the per-frame cycle is checked on the host by the daemon_loopback test.
+  // The daemon sends frame-synchronously: one status per frame end, at least half a cycle
+  // apart. The sender loops a 400-packet recording (5.3 revolutions), and every loop adds
+  // a short frame at the jump, so 13 loops in 7 s give about 79 frame ends instead of 70:
+  // a mean cycle near 90 ms, not 100. The bounds allow that and catch a missing timer
+  // (slower than 115 ms) or statuses faster than the half-cycle rule permits.
   const double mean_cycle = frames > 1 ? span / (frames - 1) : 0.0;
   const bool pass = frames >= expected && bad_crc == 0 && gaps == 0 && valid >= min_valid &&
-                    mean_cycle > 0.09 && mean_cycle < 0.115;
+                    mean_cycle > 0.075 && mean_cycle < 0.115;
   std::printf("can_status_reader: %d status frames in %.2f s (mean cycle %.1f ms), %d bad CRC, "
               "%d counter gaps, %d off-cycle, %d with WeatherValid: %s\n",
               frames, span, frames > 1 ? 1000 * span / (frames - 1) : 0.0, bad_crc, gaps,
