@@ -75,7 +75,8 @@ def main():
     print("frames per condition: " + counts)
 
 
-# Column order of the 16 features (bit f of valid_mask).
+# Column order of the paper's 16 features (bits 0..15 of valid_mask); the isolated-return
+# counts that follow are not plotted.
 PANELS_ALL = [(n, "") for n in [
     "n_echo1", "n_echo2", "n_echo3", "mean_r_echo1", "mean_r_echo2", "mean_r_echo3",
     "mean_echo", "var_echo", "mean_r", "mean_phi", "mean_theta", "var_intensity",

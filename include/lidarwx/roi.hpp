@@ -66,7 +66,7 @@ class RoiPrefilter {
   std::array<std::uint16_t, kBins> max_raw_{};
 };
 
-/// Integer moments of the ROI returns of one frame; all 16 features derive from them.
+/// Integer moments of the ROI returns of one frame; the paper's 16 features derive from them.
 ///
 /// Overflow bound (checked by static_assert in roi_accumulator.cpp and by a worst-case test):
 /// a frame holds at most kMaxPacketsPerFrameLimit = 1024 packets of 384 records, and each

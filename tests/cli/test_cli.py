@@ -13,7 +13,8 @@ import tempfile
 
 FEATURES = ["n_echo1", "n_echo2", "n_echo3", "mean_r_echo1", "mean_r_echo2", "mean_r_echo3",
             "mean_echo", "var_echo", "mean_r", "mean_phi", "mean_theta", "var_intensity",
-            "mean_intensity", "eig_x", "eig_y", "eig_z"]
+            "mean_intensity", "eig_x", "eig_y", "eig_z"] + [
+            "iso%d_r%d_i%d" % (s, r, i) for s in (1, 2) for r in range(3) for i in range(3)]
 
 BIN, DATA = sys.argv[1], sys.argv[2]
 results = []
@@ -42,7 +43,7 @@ second = run("features", einride, "--format", "csv")
 check("features exits 0", first.returncode == 0, first.stderr)
 rows = list(csv.DictReader(io.StringIO(first.stdout)))
 header = first.stdout.splitlines()[0].split(",")
-check("features header names the 16 features in order", header[4:20] == FEATURES, header)
+check("features header names the 34 features in order", header[4:38] == FEATURES, header)
 check("features header starts with frame bookkeeping",
       header[:4] == ["frame", "start_time", "coverage", "complete"], header)
 check("features has one row per frame (7 for 400 packets)", len(rows) == 7, len(rows))

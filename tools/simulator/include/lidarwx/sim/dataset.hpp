@@ -4,7 +4,7 @@
 //
 // Output DIR/<mode>/<source>/<condition>.pcap with its .labels.csv, and DIR/<mode>/frames.csv
 // with one row per frame: source, split, condition, MOR, rain rate, frame bookkeeping and
-// the 16 features. Same spec, same bytes.
+// every feature. Same spec, same bytes.
 #pragma once
 
 #include <cstdint>
