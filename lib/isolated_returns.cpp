@@ -1,5 +1,7 @@
 #include "lidarwx/isolated_returns.hpp"
 
+#include "lidarwx/status.hpp"
+
 namespace lidarwx {
 
 std::size_t IsolatedReturnCounter::bin(const Pending& p) {
@@ -24,8 +26,7 @@ void IsolatedReturnCounter::add_to_set(std::size_t set, const Point& p) {
     confirmed = gap <= kMaxNeighbourGapCdeg && dd <= kRangeToleranceMm;
     // Not confirmed by this firing either: the previous return is settled as isolated.
     if (!confirmed && previous.state == kUnconfirmed) {
-      std::uint32_t& c = counts_.count[set][bin(previous)];
-      c = c == UINT32_MAX ? c : c + 1U;
+      count_up(counts_.count[set][bin(previous)]);
     }
   }
   previous.distance_mm = p.distance_mm;
@@ -39,8 +40,7 @@ IsolatedReturnCounts IsolatedReturnCounter::counts() const {
   for (std::size_t set = 0; set < kIsolationEchoSets; ++set) {
     for (const Pending& p : pending_[set]) {
       if (p.state == kUnconfirmed) {
-        std::uint32_t& c = out.count[set][bin(p)];
-        c = c == UINT32_MAX ? c : c + 1U;
+        count_up(out.count[set][bin(p)]);
       }
     }
   }

@@ -4,8 +4,9 @@
 // raindrop or a fog return is drawn afresh for every firing. So a return with neither its
 // previous nor its next firing (same laser, same echo set, inside the ROI) within
 // kRangeToleranceMm is "isolated". The counts per range and intensity bin are the
-// weather features of definition version 2 (docs/features.md). Clutter on the vehicle or
-// in the room is coherent and adds little; real mixed pixels at edges are bright or far.
+// weather features of definition version 2 (docs/features.md). Surfaces on the vehicle or
+// in the room are coherent and add little; mixed pixels along edges are not, and a near,
+// dim edge looks like light rain (docs/model-card.md, the veloview recording).
 //
 // Streaming: one pending return per (echo set, laser) waits for its next firing, so each
 // return is settled in O(1) and nothing is stored per frame. Memory: 2 x 32 x 8 bytes of

@@ -2,7 +2,7 @@
 // kFeatureCount features of its ROI returns) per revolution out. Points are never stored: the ROI
 // accumulator keeps integer moments only.
 //
-// Memory: sizeof(SensorPipeline) (2104 bytes on x86-64, see docs/performance.md), no heap.
+// Memory: sizeof(SensorPipeline) (3120 bytes on x86-64, see docs/performance.md), no heap.
 // Time per datagram: O(384) returns, bounded; no clock reads, no blocking.
 #pragma once
 

@@ -59,7 +59,7 @@ FloatModel fit_softmax(const std::vector<Frame>& frames, double cost);
 enum class Classifier : std::uint8_t {
   svm,      ///< liblinear one-vs-rest L2-loss SVM (the paper's)
   softmax,  ///< multinomial logistic regression
-  best,     ///< whichever of the two cross-validates better
+  best,     ///< softmax, unless the SVM cross-validates more than kCostTolerance better
 };
 const char* to_string(Classifier classifier);
 
