@@ -36,6 +36,29 @@ void print_table(const char* name, const train::Confusion& m) {
   }
 }
 
+// Only the groups with an error: "source condition level: wrong/frames (called ...)".
+void print_errors_by_group(const train::EvalResult& r) {
+  std::printf("errors by source and condition (groups with no error left out):\n");
+  std::size_t shown = 0;
+  for (const train::EvalResult::GroupResult& g : r.groups) {
+    const std::size_t right = g.called[static_cast<std::size_t>(g.truth)];
+    if (right == g.frames) {
+      continue;
+    }
+    std::printf("  %-36s %3zu/%-3zu wrong, called", g.group.c_str(), g.frames - right, g.frames);
+    for (std::size_t c = 0; c < kClassCount; ++c) {
+      if (g.called[c] != 0 && c != static_cast<std::size_t>(g.truth)) {
+        std::printf(" %s %zu", to_string(static_cast<WeatherClass>(c)), g.called[c]);
+      }
+    }
+    std::printf("\n");
+    ++shown;
+  }
+  if (shown == 0) {
+    std::printf("  none\n");
+  }
+}
+
 }  // namespace
 
 Command add_eval_command(CLI::App& app) {
@@ -115,6 +138,7 @@ Command add_eval_command(CLI::App& app) {
       std::printf("rain %4g mm/h: mean absolute error of the rain-rate estimate %6.1f mm/h\n",
                   rate, mae);
     }
+    print_errors_by_group(r);
     const train::KnnClassifier knn(training, a->k);
     train::Confusion knn_confusion;
     for (const train::Frame& frame : frames) {

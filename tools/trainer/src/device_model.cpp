@@ -143,6 +143,21 @@ bool read_model_file(const std::string& path, const ModelIdentity& expected,
   return true;
 }
 
+namespace {
+
+// "source condition level", e.g. "empty_road_7 fog 40".
+std::string group_name(const Frame& frame) {
+  char level[32] = "";
+  if (frame.cls == WeatherClass::fog) {
+    std::snprintf(level, sizeof level, " %g", frame.mor_m);
+  } else if (frame.cls == WeatherClass::rain) {
+    std::snprintf(level, sizeof level, " %g", frame.rain_mm_h);
+  }
+  return frame.source + " " + to_string(frame.cls) + level;
+}
+
+}  // namespace
+
 EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& frames,
                     const FloatModel* reference) {
   EvalResult result;
@@ -150,6 +165,7 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
   std::vector<bool> correct;
   std::map<double, std::pair<double, std::size_t>> mor_error;   // level -> (sum, n)
   std::map<double, std::pair<double, std::size_t>> rain_error;
+  std::map<std::string, EvalResult::GroupResult> groups;
   for (const Frame& frame : frames) {
     QuantizedFeatures q;
     if (quantize_features(frame.features, model, &q, &result.clipped) != Status::ok) {
@@ -160,6 +176,10 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
     ++result.frames;
     confidence.push_back(static_cast<double>(decision.confidence_q16) / 65536.0);
     correct.push_back(decision.cls == frame.cls);
+    EvalResult::GroupResult& group = groups[group_name(frame)];
+    group.truth = frame.cls;
+    ++group.frames;
+    ++group.called[static_cast<std::size_t>(decision.cls)];
     if (frame.cls == WeatherClass::fog && decision.cls == WeatherClass::fog && frame.mor_m > 0.0) {
       auto& e = mor_error[frame.mor_m];
       e.first += std::fabs(static_cast<double>(decision.mor_m) - frame.mor_m);
@@ -186,6 +206,10 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
   }
   for (const auto& [level, e] : rain_error) {
     result.rain_mae.emplace_back(level, e.first / static_cast<double>(e.second));
+  }
+  for (auto& [name, group] : groups) {
+    group.group = name;
+    result.groups.push_back(group);
   }
   return result;
 }

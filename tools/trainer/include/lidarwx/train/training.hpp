@@ -169,6 +169,15 @@ struct EvalResult {
   std::size_t agreement = 0;   ///< frames where the float reference decides the same
   std::size_t frames = 0;
   std::uint32_t clipped = 0;   ///< feature saturations in quantize_features
+  /// Where the errors are: per "source condition" group (e.g. "veloview_20hz rain 15"),
+  /// the group's frame count and how many were called each class. Sorted by name.
+  struct GroupResult {
+    std::string group;
+    WeatherClass truth = WeatherClass::clear;
+    std::size_t frames = 0;
+    std::array<std::size_t, kClassCount> called{};
+  };
+  std::vector<GroupResult> groups;
 };
 /// Device-path evaluation; `reference` (may be null) gives the float agreement.
 EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& frames,
