@@ -280,6 +280,41 @@ TEST(Dataset, TheSpecRebuildsTheSameBytesAndSplitsBySource) {
   EXPECT_GT(rows, 6U);
 }
 
+// The spin rate sets the revolution period: 5, 10 and 20 Hz frames, each a full turn.
+TEST(Simulation, TheSceneRpmSetsTheFramePeriod) {
+  TempDir dir;
+  for (const double rpm : {300.0, 600.0, 1200.0}) {
+    SimulationSpec spec;
+    spec.scene = "empty_road";
+    spec.frames = 3;
+    spec.rpm = rpm;
+    spec.condition = WeatherCondition::clear();
+    spec.output_path = dir.file("rpm.pcap");
+    SimulationResult result;
+    std::string error;
+    ASSERT_TRUE(simulate(spec, &result, &error)) << error;
+    std::vector<std::int64_t> starts;
+    for (const FrameResult& fr : result.frame_results) {
+      if (fr.info.complete) starts.push_back(fr.info.start_time_us);
+    }
+    ASSERT_GE(starts.size(), 2U) << rpm;
+    const double period_us = 60e6 / rpm;
+    for (std::size_t i = 1; i < starts.size(); ++i) {
+      EXPECT_NEAR(static_cast<double>(starts[i] - starts[i - 1]), period_us, 0.01 * period_us)
+          << rpm;
+    }
+  }
+  SimulationSpec bad;
+  bad.scene = "empty_road";
+  bad.frames = 1;
+  bad.rpm = 1500.0;
+  bad.output_path = dir.file("bad.pcap");
+  SimulationResult result;
+  std::string error;
+  EXPECT_FALSE(simulate(bad, &result, &error));
+  EXPECT_NE(error.find("rpm"), std::string::npos) << error;
+}
+
 TEST(Dataset, BadSpecsNameTheKey) {
   TempDir dir;
   const std::string path = dir.file("bad.toml");
@@ -293,6 +328,13 @@ TEST(Dataset, BadSpecsNameTheKey) {
                          "clear = true\n[[sources]]\nname = \"a\"\nsplit = \"both\"\nscene = \"empty_road\"\nframes = 1\n";
   EXPECT_FALSE(load_dataset_spec(path, &spec, &error));
   EXPECT_NE(error.find("split"), std::string::npos) << error;
+  for (const char* rpm : {"rpm = 2000\nscene = \"empty_road\"\nframes = 1\n",
+                          "rpm = 1200\nrecording = \"x.pcap\"\n"}) {
+    std::ofstream(path) << "name = \"x\"\nseed = 1\nreturn_modes = [\"dual\"]\n[conditions]\n"
+                           "clear = true\n[[sources]]\nname = \"a\"\nsplit = \"train\"\n" << rpm;
+    EXPECT_FALSE(load_dataset_spec(path, &spec, &error)) << rpm;
+    EXPECT_NE(error.find("rpm"), std::string::npos) << error;
+  }
 }
 
 }  // namespace

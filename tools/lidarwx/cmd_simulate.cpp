@@ -18,6 +18,7 @@ struct SimulateArgs {
   std::string in;
   std::string scene;
   unsigned frames = 0;
+  double rpm = 600.0;
   bool clear = false;
   double fog = -1.0;
   double rain = -1.0;
@@ -42,6 +43,9 @@ Command add_simulate_command(CLI::App& app) {
   auto* in = sub->add_option("--in", a->in, "Recording: pcap, pcapng or raw 1206-byte payloads");
   auto* scene = sub->add_option("--scene", a->scene, "Generated scene: " + sim::scenario_names());
   sub->add_option("--frames", a->frames, "Revolutions of the generated scene")->needs(scene);
+  sub->add_option("--rpm", a->rpm, "Spin rate of the generated scene, 300..1200 (600 = 10 Hz)")
+      ->needs(scene)
+      ->capture_default_str();
   in->excludes(scene);
   auto* clear = sub->add_flag("--clear", a->clear, "No weather");
   auto* fog = sub->add_option("--fog", a->fog, "Fog with this meteorological optical range, m");
@@ -68,6 +72,7 @@ Command add_simulate_command(CLI::App& app) {
     spec.input_path = a->in;
     spec.scene = a->scene;
     spec.frames = a->frames;
+    spec.rpm = a->rpm;
     spec.condition = fog->count() > 0    ? sim::WeatherCondition::fog(a->fog)
                      : rain->count() > 0 ? sim::WeatherCondition::rain(a->rain)
                                          : sim::WeatherCondition::clear();

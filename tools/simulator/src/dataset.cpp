@@ -108,6 +108,11 @@ bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* 
       d.recording = (base / d.recording).lexically_normal().string();
     }
     if (!d.scene.empty() && d.frames == 0) return fail(key + ".frames", "must be >= 1");
+    if (const auto rpm = (*src)["rpm"].value<double>(); rpm.has_value()) {
+      if (d.scene.empty()) return fail(key + ".rpm", "only for a scene (a recording keeps its own)");
+      if (!(*rpm >= 300.0 && *rpm <= 1200.0)) return fail(key + ".rpm", "must be within 300..1200");
+      d.rpm = *rpm;
+    }
     for (const DatasetSource& other : s.sources) {
       if (other.name == d.name) return fail(key + ".name", "duplicate '" + d.name + "'");
     }
@@ -147,6 +152,7 @@ bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::str
         run.input_path = source.recording;
         run.scene = source.scene;
         run.frames = source.frames;
+        run.rpm = source.rpm;
         run.condition = condition;
         run.output_mode = mode;
         // Independent of the mode, so both modes see the same weather.

@@ -93,6 +93,10 @@ bool validate(const SimulationSpec& spec, std::string* error) {
       *error = "--frames: must be at least 1";
       return false;
     }
+    if (!(spec.rpm >= 300.0 && spec.rpm <= 1200.0)) {
+      *error = "--rpm: must be within 300..1200 (the VLP-16's range)";
+      return false;
+    }
   }
   if (spec.condition.kind == WeatherCondition::Kind::fog &&
       !(spec.condition.mor_m > 0.0 && std::isfinite(spec.condition.mor_m))) {
@@ -122,8 +126,10 @@ bool simulate(const SimulationSpec& spec, SimulationResult* result, std::string*
     }
     product = recording.product();
   } else {
+    SceneSourceConfig config;
+    config.rpm = spec.rpm;
     scene = make_scene_source(spec.scene, spec.frames,
-                              spec.scene_seed != 0 ? spec.scene_seed : spec.seed);
+                              spec.scene_seed != 0 ? spec.scene_seed : spec.seed, config);
   }
   PcapWriter pcap;
   if (!pcap.open(spec.output_path, error)) {

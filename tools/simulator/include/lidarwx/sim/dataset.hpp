@@ -22,6 +22,7 @@ struct DatasetSource {
   std::string recording;  ///< absolute path, or empty for a scene
   std::string scene;
   std::uint32_t frames = 0;
+  double rpm = 600.0;     ///< scenes only: 300..1200 (5..20 Hz)
   std::string split;      ///< "train" or "test"
 };
 

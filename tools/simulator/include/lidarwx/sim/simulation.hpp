@@ -19,6 +19,7 @@ struct SimulationSpec {
   std::string input_path;        ///< a recording, or empty for a generated scene
   std::string scene;             ///< scenario type when input_path is empty
   std::uint32_t frames = 0;      ///< scene revolutions to generate
+  double rpm = 600.0;            ///< scene spin rate, 300..1200 (a recording keeps its own)
   WeatherCondition condition{};
   vlp16::ReturnMode output_mode = vlp16::ReturnMode::dual;
   std::uint64_t seed = 1;        ///< weather draws (and the scene, unless scene_seed is set)
