@@ -307,7 +307,7 @@ TEST(SceneSource, SameSeedSameEchoesOtherSeedOtherScene) {
 
 TEST(Scene, EveryScenarioKeepsItsEgoLanePromise) {
   for (sim::ScenarioType type : sim::kScenarioTypes) {
-    if (type == sim::ScenarioType::indoor_hall) {
+    if (type == sim::ScenarioType::indoor_hall || type == sim::ScenarioType::bench) {
       continue;  // no road: furniture may hide the front wall, and that is the point of it
     }
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {

@@ -21,7 +21,7 @@ constexpr double kSectorMarginRad = 1e-4;
 
 constexpr const char* kNames[] = {"empty_road",      "traffic_jam", "inner_city",
                                   "approaching_car", "leaving_car", "crossing_pedestrian",
-                                  "indoor_hall",     "roof_mount"};
+                                  "indoor_hall",     "roof_mount",  "bench"};
 
 std::uint64_t hash_cell(std::int64_t ix, std::int64_t iy, std::uint64_t seed) {
   std::uint64_t z = seed ^ (static_cast<std::uint64_t>(ix) * 0x9E3779B97F4A7C15ULL) ^
@@ -1061,29 +1061,42 @@ ScenarioInfo crossing_pedestrian(Scene& s, Rng& r) {
 // A hall or lab: floor, walls, pillars, shelves, tables and people around a sensor on a stand
 // 0.4-1.6 m high. The real clear recordings look like this (median range 1-5 m, bright
 // returns close by); they are the false alarms a visibility monitor must not raise.
-ScenarioInfo indoor_hall(Scene& s, Rng& r) {
+// A static axis-aligned box from its x, y and z extents (rooms and their furniture).
+void add_slab(Scene& s, double x0, double x1, double y0, double y1, double z0, double z1,
+          double reflectivity) {
+  part(s, Pose{}, 0.5 * (x0 + x1), 0.5 * (y0 + y1), z0, z1, 0.5 * (x1 - x0), 0.5 * (y1 - y0),
+       solid(reflectivity));
+}
+
+// A room's floor: plain, dim to mid grey, lightly textured.
+Ground room_floor(Rng& r) {
   Ground g;
   g.reflectivity = uni(r, 8.0, 40.0);
   g.texture = uni(r, 0.0, 0.3);
   g.texture_seed = r.next_u64();
+  return g;
+}
+
+// The four walls of a room, 0.3 m thick, outside the given inner extents.
+void room_walls(Scene& s, double front, double back, double left, double right, double height,
+                double reflectivity) {
+  add_slab(s, front, front + 0.3, right, left, 0.0, height, reflectivity);
+  add_slab(s, back - 0.3, back, right, left, 0.0, height, reflectivity);
+  add_slab(s, back, front, left, left + 0.3, 0.0, height, reflectivity);
+  add_slab(s, back, front, right - 0.3, right, 0.0, height, reflectivity);
+}
+
+ScenarioInfo indoor_hall(Scene& s, Rng& r) {
+  Ground g = room_floor(r);
   const double front = uni(r, 6.0, 16.0);
   const double back = -uni(r, 3.0, 15.0);
   const double left = uni(r, 2.0, 10.0);
   const double right = -uni(r, 2.0, 10.0);
   const double height = uni(r, 2.6, 6.0);
   const double wall = uni(r, 15.0, 80.0);
-  Pose origin;
-  auto slab = [&](double x0, double x1, double y0, double y1, double z0, double z1,
-                  double refl) {
-    part(s, origin, 0.5 * (x0 + x1), 0.5 * (y0 + y1), z0, z1, 0.5 * (x1 - x0),
-         0.5 * (y1 - y0), solid(refl));
-  };
-  slab(front, front + 0.3, right, left, 0.0, height, wall);
-  slab(back - 0.3, back, right, left, 0.0, height, wall);
-  slab(back, front, left, left + 0.3, 0.0, height, wall);
-  slab(back, front, right - 0.3, right, 0.0, height, wall);
+  room_walls(s, front, back, left, right, height, wall);
   if (chance(r, 0.5)) {
-    slab(back, front, right, left, height, height + 0.2, uni(r, 20.0, 80.0));  // ceiling
+    add_slab(s, back, front, right, left, height, height + 0.2, uni(r, 20.0, 80.0));  // ceiling
   }
   // Furniture and equipment, some of it within a metre or two of the sensor.
   for (int k = uni_int(r, 4, 14); k > 0; --k) {
@@ -1095,7 +1108,7 @@ ScenarioInfo indoor_hall(Scene& s, Rng& r) {
     const double top = uni(r, 0.3, 2.2);
     const double z0 = chance(r, 0.4) ? top - uni(r, 0.03, 0.1) : 0.0;  // a table top
     const double refl = chance(r, 0.1) ? uni(r, 150.0, 255.0) : uni(r, 5.0, 90.0);
-    slab(x - hx, x + hx, y - hy, y + hy, z0, top, refl);
+    add_slab(s, x - hx, x + hx, y - hy, y + hy, z0, top, refl);
   }
   for (int k = uni_int(r, 0, 4); k > 0; --k) {
     cylinder(s, uni(r, back + 0.5, front - 0.5), chance(r, 0.5) ? left - 0.4 : right + 0.4,
@@ -1111,6 +1124,57 @@ ScenarioInfo indoor_hall(Scene& s, Rng& r) {
   info.lanes_same = 1;
   info.lane_width_m = std::min(3.0, left - right);
   info.mount_height_m = uni(r, 0.4, 1.6);  // no promise: furniture may hide the front wall
+  return info;
+}
+
+// A sensor on a lab bench or a test stand facing equipment 1 to 4 m ahead, in a small room:
+// most of the ROI returns lie within a few metres in clear air, as on the real bench
+// recordings, and some of what is close is dark enough to drop firings.
+ScenarioInfo bench(Scene& s, Rng& r) {
+  Ground g = room_floor(r);
+  const double mount = uni(r, 0.7, 1.5);
+  const double front = uni(r, 3.0, 12.0);
+  const double back = -uni(r, 2.0, 8.0);
+  const double left = uni(r, 1.5, 6.0);
+  const double right = -uni(r, 1.5, 6.0);
+  const double height = uni(r, 2.4, 4.0);
+  const double wall = uni(r, 10.0, 80.0);
+  room_walls(s, front, back, left, right, height, wall);
+  add_slab(s, back, front, right, left, height, height + 0.2, uni(r, 20.0, 80.0));  // ceiling
+  // The bench top, below the sensor and reaching ahead of it.
+  const double top = mount - uni(r, 0.1, 0.4);
+  // One draw per statement: the order of arguments' evaluation is unspecified.
+  const double bench_back = -uni(r, 0.3, 1.0);
+  const double bench_front = uni(r, 0.3, 1.5);
+  const double bench_right = -uni(r, 0.3, 1.0);
+  const double bench_left = uni(r, 0.3, 1.0);
+  add_slab(s, bench_back, bench_front, bench_right, bench_left, top - 0.04, top,
+           uni(r, 10.0, 70.0));
+  // Equipment ahead, across the sensor's height; dark (2..12) one time in three.
+  for (int k = uni_int(r, 1, 3); k > 0; --k) {
+    const double x = uni(r, 1.2, 4.0);
+    const double hx = uni(r, 0.1, 0.5);
+    const double y = uni(r, -1.2, 1.2);
+    const double hy = uni(r, 0.2, 1.0);
+    const double refl = chance(r, 0.33) ? uni(r, 2.0, 12.0) : uni(r, 10.0, 90.0);
+    const double bottom = chance(r, 0.5) ? 0.0 : top;  // on the floor or on the bench
+    add_slab(s, x - hx, x + hx, y - hy, y + hy, bottom, mount + uni(r, -0.2, 1.2), refl);
+  }
+  for (int k = uni_int(r, 0, 4); k > 0; --k) {  // shelves and boxes around the room
+    const double x = uni(r, back + 0.5, front - 0.5);
+    const double y = chance(r, 0.5) ? left - uni(r, 0.2, 0.8) : right + uni(r, 0.2, 0.8);
+    const double shelf_top = uni(r, 0.5, 2.2);
+    add_slab(s, x - 0.3, x + 0.3, y - 0.2, y + 0.2, 0.0, shelf_top, uni(r, 5.0, 90.0));
+  }
+  if (chance(r, 0.3)) {
+    add_pedestrian(s, r, uni(r, 1.0, front - 0.5), uni(r, right + 0.5, left - 0.5),
+                   moving(uni(r, 0.0, 1.0), uni(r, 0.0, 2.0 * kPi), uni(r, 0.5, 3.0)));
+  }
+  s.set_ground(g);
+  ScenarioInfo info;
+  info.lanes_same = 1;
+  info.lane_width_m = std::min(3.0, left - right);
+  info.mount_height_m = mount;
   return info;
 }
 
@@ -1163,6 +1227,7 @@ Scene Scene::generate(ScenarioType type, std::uint64_t seed) {
     case ScenarioType::crossing_pedestrian: info = crossing_pedestrian(s, r); break;
     case ScenarioType::indoor_hall: info = indoor_hall(s, r); break;
     case ScenarioType::roof_mount: info = roof_mount(s, r); break;
+    case ScenarioType::bench: info = bench(s, r); break;
   }
   info.type = type;
   info.seed = seed;

@@ -35,12 +35,15 @@ enum class ScenarioType : std::uint8_t {
   indoor_hall,
   /// A road seen from a roof mount whose roof, rack and light bar return within 1-2 m.
   roof_mount,
+  /// A sensor on a lab bench facing equipment 1 to 4 m ahead in a small room (training
+  /// clutter like the real bench recordings: most ROI returns within a few metres).
+  bench,
 };
 
-inline constexpr std::array<ScenarioType, 8> kScenarioTypes = {
+inline constexpr std::array<ScenarioType, 9> kScenarioTypes = {
     ScenarioType::empty_road,      ScenarioType::traffic_jam, ScenarioType::inner_city,
     ScenarioType::approaching_car, ScenarioType::leaving_car, ScenarioType::crossing_pedestrian,
-    ScenarioType::indoor_hall,     ScenarioType::roof_mount};
+    ScenarioType::indoor_hall,     ScenarioType::roof_mount,  ScenarioType::bench};
 
 const char* to_string(ScenarioType type);
 /// False (and *type untouched) for an unknown name.
