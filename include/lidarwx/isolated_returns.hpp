@@ -39,8 +39,12 @@ struct IsolatedReturnCounts {
 class IsolatedReturnCounter {
  public:
   /// Two returns are azimuth neighbours when the later one is at most this far on (mod
-  /// 360 deg): 0.6 deg covers one firing step at up to 1200 rpm plus interpolation.
-  static constexpr std::uint32_t kMaxNeighbourGapCdeg = 60;
+  /// 360 deg). Not one firing step: a dark surface drops firings, and at 1200 rpm (0.4 deg
+  /// a step) one dropped firing isolated each of its returns (the veloview recording's
+  /// false alarms). Firings in between that return outside the ROI are not seen here, so
+  /// a wide gap costs weather evidence only where two weather returns of one laser lie
+  /// within the gap and 0.5 m of each other (measured: docs/features.md).
+  static constexpr std::uint32_t kMaxNeighbourGapCdeg = 300;
   /// ... and confirm each other when their ranges differ by at most this.
   static constexpr std::uint32_t kRangeToleranceMm = 500;
   /// Laser index is taken modulo this (VLP-16: 16, HDL-32E: 32).

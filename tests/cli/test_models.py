@@ -64,14 +64,13 @@ with tempfile.TemporaryDirectory() as tmp:
     explicit = run("classify", fog, "--model", dual_model)
     check("--model with the shipped file gives the same rows", explicit.stdout == out.stdout)
 
-    # No weather alarm on the real clear recordings seen as dual return, and on the einride
-    # recording as recorded (strongest return). The shipped strongest-return model calls
-    # one veloview frame of eight fog, so veloview is checked in dual only
-    # (docs/model-card.md).
-    got = list(csv.DictReader(io.StringIO(run("classify", os.path.join(DATA, "einride_strongest_400pkts.bin")).stdout)))
-    called = [r["class"] for r in got if r["complete"] == "1"]
-    check("real clear recording einride_strongest_400pkts.bin, strongest return: every complete frame clear",
-          called and all(c == "clear" for c in called), called)
+    # No weather alarm on the real clear recordings, as recorded (strongest return) and
+    # seen as dual return (docs/model-card.md).
+    for name in ("einride_strongest_400pkts.bin", "veloview_strongest_20hz_first400.pcap"):
+        got = list(csv.DictReader(io.StringIO(run("classify", os.path.join(DATA, name)).stdout)))
+        called = [r["class"] for r in got if r["complete"] == "1"]
+        check("real clear recording %s, strongest return: every complete frame clear" % name,
+              called and all(c == "clear" for c in called), called)
     for name in ("einride_strongest_400pkts.bin", "veloview_strongest_20hz_first400.pcap"):
         dual = os.path.join(tmp, name + ".dual.pcap")
         run("simulate", "--in", os.path.join(DATA, name), "--clear", "--out", dual)
@@ -148,6 +147,8 @@ with tempfile.TemporaryDirectory() as tmp:
               full.returncode == 0 and full.stdout.count("mean IoU") == 2 and
               "kNN baseline, k = 10" in full.stdout and "calibration error" in full.stdout,
               full.stdout + full.stderr)
+        check("eval lists the errors by source and condition",
+              "errors by source and condition" in full.stdout, full.stdout)
         check("eval writes a PNG", os.path.exists(png) and open(png, "rb").read(8) == b"\x89PNG\r\n\x1a\n")
         rows = list(csv.DictReader(open(os.path.join(data, "dual", "frames.csv"))))
         test = [r for r in rows if r["split"] == "test" and r["complete"] == "1"]

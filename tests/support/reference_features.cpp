@@ -13,7 +13,7 @@ struct Sample {
 };
 
 // Isolated-return counts: per echo set and laser, the ROI returns in firing order; a
-// return is isolated when neither list neighbour is within 0.6 deg and 0.5 m of it.
+// return is isolated when neither list neighbour is within 3 deg and 0.5 m of it.
 void reference_isolation(const std::vector<Point>& frame_points, const RoiBox& roi,
                          ReferenceFeatures& f) {
   std::vector<Point> rows[2][32];
@@ -30,7 +30,7 @@ void reference_isolation(const std::vector<Point>& frame_points, const RoiBox& r
   auto neighbours = [](const Point& earlier, const Point& later) {
     const int gap = (later.azimuth_cdeg - earlier.azimuth_cdeg + 36000) % 36000;
     const double dd = std::fabs(static_cast<double>(later.distance_mm) - earlier.distance_mm);
-    return gap <= 60 && dd <= 500.0;
+    return gap <= 300 && dd <= 500.0;
   };
   std::array<double, 18> count{};
   for (int set = 0; set < 2; ++set) {
