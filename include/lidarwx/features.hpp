@@ -65,7 +65,7 @@ static_assert(kFeatureCount <= 64, "valid_mask has 64 bits");
 const char* feature_name(Feature feature);
 /// Version of the feature definitions; models record the version they were trained on.
 /// 1: the paper's 16 features; 2: plus the 18 isolated-return counts; 3: the counts with
-/// the 2-degree neighbour gap (a dropped firing no longer isolates a surface return).
+/// the 3-degree neighbour gap (a dropped firing no longer isolates a surface return).
 inline constexpr std::uint16_t kFeatureDefinitionVersion = 3;
 
 struct FeatureVector {

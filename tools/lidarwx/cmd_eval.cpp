@@ -41,11 +41,13 @@ void print_errors_by_group(const train::EvalResult& r) {
   std::printf("errors by source and condition (groups with no error left out):\n");
   std::size_t shown = 0;
   for (const train::EvalResult::GroupResult& g : r.groups) {
+    std::size_t frames = 0;
+    for (const std::size_t n : g.called) frames += n;
     const std::size_t right = g.called[static_cast<std::size_t>(g.truth)];
-    if (right == g.frames) {
+    if (right == frames) {
       continue;
     }
-    std::printf("  %-36s %3zu/%-3zu wrong, called", g.group.c_str(), g.frames - right, g.frames);
+    std::printf("  %-36s %3zu/%-3zu wrong, called", g.group.c_str(), frames - right, frames);
     for (std::size_t c = 0; c < kClassCount; ++c) {
       if (g.called[c] != 0 && c != static_cast<std::size_t>(g.truth)) {
         std::printf(" %s %zu", to_string(static_cast<WeatherClass>(c)), g.called[c]);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "lidarwx/sim/scene_source.hpp"
 #include "lidarwx/sim/simulation.hpp"
 
 namespace lidarwx::sim {
@@ -110,7 +111,7 @@ bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* 
     if (!d.scene.empty() && d.frames == 0) return fail(key + ".frames", "must be >= 1");
     if (const auto rpm = (*src)["rpm"].value<double>(); rpm.has_value()) {
       if (d.scene.empty()) return fail(key + ".rpm", "only for a scene (a recording keeps its own)");
-      if (!(*rpm >= 300.0 && *rpm <= 1200.0)) return fail(key + ".rpm", "must be within 300..1200");
+      if (!valid_rpm(*rpm)) return fail(key + ".rpm", "must be within 300..1200");
       d.rpm = *rpm;
     }
     for (const DatasetSource& other : s.sources) {

@@ -1063,7 +1063,7 @@ ScenarioInfo crossing_pedestrian(Scene& s, Rng& r) {
 // returns close by); they are the false alarms a visibility monitor must not raise.
 // A static axis-aligned box from its x, y and z extents (rooms and their furniture).
 void add_slab(Scene& s, double x0, double x1, double y0, double y1, double z0, double z1,
-          double reflectivity) {
+              double reflectivity) {
   part(s, Pose{}, 0.5 * (x0 + x1), 0.5 * (y0 + y1), z0, z1, 0.5 * (x1 - x0), 0.5 * (y1 - y0),
        solid(reflectivity));
 }

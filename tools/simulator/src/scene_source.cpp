@@ -46,7 +46,7 @@ bool validate(const SceneSourceConfig& c, std::string* error) {
     reason = "the mount height must be a positive number of metres";
   } else if (!finite(c.roll_deg) || !finite(c.pitch_deg) || !finite(c.yaw_deg)) {
     reason = "roll, pitch and yaw must be finite";
-  } else if (!(c.rpm >= 300.0 && c.rpm <= 1200.0)) {
+  } else if (!valid_rpm(c.rpm)) {
     reason = "rpm must be within 300..1200 (the VLP-16's range)";
   } else if (c.start_azimuth_cdeg >= 36000U) {
     reason = "the start azimuth must be below 36000 cdeg";

@@ -93,7 +93,7 @@ bool validate(const SimulationSpec& spec, std::string* error) {
       *error = "--frames: must be at least 1";
       return false;
     }
-    if (!(spec.rpm >= 300.0 && spec.rpm <= 1200.0)) {
+    if (!valid_rpm(spec.rpm)) {
       *error = "--rpm: must be within 300..1200 (the VLP-16's range)";
       return false;
     }

@@ -178,7 +178,6 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
     correct.push_back(decision.cls == frame.cls);
     EvalResult::GroupResult& group = groups[group_name(frame)];
     group.truth = frame.cls;
-    ++group.frames;
     ++group.called[static_cast<std::size_t>(decision.cls)];
     if (frame.cls == WeatherClass::fog && decision.cls == WeatherClass::fog && frame.mor_m > 0.0) {
       auto& e = mor_error[frame.mor_m];

@@ -35,8 +35,8 @@ enum class ScenarioType : std::uint8_t {
   indoor_hall,
   /// A road seen from a roof mount whose roof, rack and light bar return within 1-2 m.
   roof_mount,
-  /// A sensor on a lab bench facing equipment 1 to 4 m ahead in a small room (training
-  /// clutter like the real bench recordings: most ROI returns within a few metres).
+  /// A sensor on a lab bench facing equipment 1 to 4 m ahead in a small room, like the real
+  /// bench recordings: most ROI returns within a few metres (not in weather_v1's training).
   bench,
 };
 

@@ -16,6 +16,9 @@
 
 namespace lidarwx::sim {
 
+/// The VLP-16's spin rates: 300..1200 rpm (5..20 Hz).
+inline bool valid_rpm(double rpm) { return rpm >= 300.0 && rpm <= 1200.0; }
+
 struct SceneSourceConfig {
   /// The sensor frame's origin stands this high above the ground, at world (0, 0).
   double mount_height_m = 1.8;

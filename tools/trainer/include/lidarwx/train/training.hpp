@@ -170,11 +170,10 @@ struct EvalResult {
   std::size_t frames = 0;
   std::uint32_t clipped = 0;   ///< feature saturations in quantize_features
   /// Where the errors are: per "source condition" group (e.g. "veloview_20hz rain 15"),
-  /// the group's frame count and how many were called each class. Sorted by name.
+  /// how many of the group's frames were called each class. Sorted by name.
   struct GroupResult {
     std::string group;
     WeatherClass truth = WeatherClass::clear;
-    std::size_t frames = 0;
     std::array<std::size_t, kClassCount> called{};
   };
   std::vector<GroupResult> groups;
