@@ -278,12 +278,9 @@ WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherM
       best = c;
     }
   }
-  d.best_score_cls = static_cast<WeatherClass>(best);
   d.probability_q16 = calibrated_probabilities(d.score, model);
-  // An alarm needs the weather class to be more likely than everything else together.
-  if (best != 0 && d.probability_q16[best] <= kMinAlarmProbabilityQ16) {
-    best = 0;
-  }
+  // The paper's rule, the argmax. Whether a weak frame may raise an alarm is the status
+  // layer's policy (HysteresisConfig::min_confidence_q16), not the classifier's.
   d.cls = static_cast<WeatherClass>(best);
   d.confidence_q16 = d.probability_q16[best];
 

@@ -188,14 +188,15 @@ TEST(WeatherModel, IsALiteralTypeForFlash) {
     return m;
   }();
   QuantizedFeatures q;
-  EXPECT_EQ(classify(q, kBuilt).best_score_cls, WeatherClass::rain);
+  EXPECT_EQ(classify(q, kBuilt).cls, WeatherClass::rain);
   EXPECT_EQ(classify(q, kModel).mor_m, 0);  // clear: no MOR
 }
 
-// Scores (0, b, 0) at temperature 1: p_rain = e^b / (e^b + 2) exceeds one half exactly when
-// b > ln 2 = 0.693. Below that the rain score still wins, but no alarm is raised.
-TEST(WeatherModel, AnAlarmNeedsMoreThanHalfTheProbability) {
-  for (const double b : {0.3, 0.6, 0.68, 0.71, 0.8, 2.0}) {
+// Scores (0, b, 0) at temperature 1: p_rain = e^b / (e^b + 2), below one half when
+// b < ln 2. The decision is the argmax even then: a weak frame keeps its class and its
+// confidence, and the status layer decides what it may do.
+TEST(WeatherModel, TheDecisionIsTheArgmaxWithItsProbability) {
+  for (const double b : {-0.3, 0.3, 0.6, 0.68, 0.71, 0.8, 2.0}) {
     LinearWeatherModel m{};
     for (std::size_t c = 0; c < kClassCount; ++c) {
       m.calibration_q16[c] = quantize_weight(1.4426950408889634, 16, nullptr);  // log2(e)
@@ -203,8 +204,7 @@ TEST(WeatherModel, AnAlarmNeedsMoreThanHalfTheProbability) {
     m.classes[1].bias_q16 = quantize_weight(b, kWeightFracBits, nullptr);
     QuantizedFeatures q;
     const WeatherDecision d = classify(q, m);
-    EXPECT_EQ(d.best_score_cls, WeatherClass::rain) << b;
-    EXPECT_EQ(d.cls, b > std::log(2.0) ? WeatherClass::rain : WeatherClass::clear) << b;
+    EXPECT_EQ(d.cls, b > 0.0 ? WeatherClass::rain : WeatherClass::clear) << b;
     EXPECT_EQ(d.confidence_q16, d.probability_q16[static_cast<std::size_t>(d.cls)]) << b;
     EXPECT_NEAR(d.probability_q16[1] / 65536.0, std::exp(b) / (std::exp(b) + 2.0), 1e-4) << b;
   }
@@ -313,10 +313,10 @@ TEST(WeatherModel, ClassifyAgreesWithDoubleReference) {
     }
     max_bound = std::max(max_bound, ref.bound);
     const std::size_t expected = argmax(ref.score);
-    if (static_cast<std::size_t>(dec.best_score_cls) == expected) {
+    if (static_cast<std::size_t>(dec.cls) == expected) {
       ++same;
     } else {  // only a near tie may flip
-      EXPECT_LE(std::fabs(ref.score[expected] - ref.score[static_cast<std::size_t>(dec.best_score_cls)]),
+      EXPECT_LE(std::fabs(ref.score[expected] - ref.score[static_cast<std::size_t>(dec.cls)]),
                 2.0 * ref.bound);
     }
   }

@@ -3,7 +3,8 @@
 #   tools/regenerate-models.sh LIDARWX_BINARY OUT_DIR
 # writes OUT_DIR/vlp16_dual.lwxm, vlp16_strongest.lwxm and their C++ headers. With --check,
 # compares them byte for byte with models/ and include/lidarwx/models/ and fails on any
-# difference (the test `models_regenerate_byte_for_byte`).
+# difference, and checks the fixed-point agreement and the mean IoU goals on the test split
+# (the test `models_regenerate_byte_for_byte`).
 set -euo pipefail
 check=0
 if [[ "${1:-}" == "--check" ]]; then check=1; shift; fi
@@ -38,6 +39,13 @@ for mode in dual strongest; do
            printf "vlp16_'$mode': fixed vs double %s/%s, largest score error %s\n", a[1], a[2], err;
            if (a[1] < 0.999 * a[2] || err + 0 > 0.01) exit 1; found = 1 }
          END { if (!found) exit 1 }' "$out/eval_$mode.txt"
+    # The issue's goals on the held-out test split (the first mean IoU is the device model's,
+    # the second the kNN baseline's): dual at least the paper's best, strongest at least 0.90.
+    goal=$([[ $mode == dual ]] && echo 0.9714 || echo 0.90)
+    awk -v goal=$goal '/^mean IoU:/ && !seen { seen = 1;
+           printf "vlp16_'$mode': test split mean IoU %s, goal %s\n", $3, goal;
+           if ($3 + 0 < goal + 0) exit 1 }
+         END { if (!seen) exit 1 }' "$out/eval_$mode.txt"
   fi
 done
 rm -rf "$out/dataset"

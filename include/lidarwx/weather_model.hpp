@@ -113,16 +113,11 @@ std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped
 Status quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
                          QuantizedFeatures* out, std::uint32_t* clipped);
 
-/// Rain or fog is called only when its calibrated probability exceeds this (one half):
-/// otherwise the frame is clear. Near-ties between clear and a weather class, which real
-/// clear recordings produce, raise no alarm.
-inline constexpr std::uint16_t kMinAlarmProbabilityQ16 = 32768;
-
 struct WeatherDecision {
-  /// The decision: best_score_cls, except that rain or fog with probability_q16 at or
-  /// below kMinAlarmProbabilityQ16 becomes clear.
+  /// The class of the largest score (ties to the lower index), as the paper decides. A
+  /// frame whose confidence is low still carries its class: the status layer decides what
+  /// such a frame may do (HysteresisConfig::min_confidence_q16).
   WeatherClass cls = WeatherClass::clear;
-  WeatherClass best_score_cls = WeatherClass::clear;  ///< argmax of score, ties to the lower index
   std::array<std::int64_t, kClassCount> score{};  ///< margins, Q32.32
   std::uint16_t confidence_q16 = 0;               ///< probability_q16[cls]
   std::array<std::uint16_t, kClassCount> probability_q16{};

@@ -81,6 +81,45 @@ TEST_F(Training, SeparableDataReachesMeanIouOneOnTheTestSplit) {
   EXPECT_EQ(eval.agreement, eval.frames);
 }
 
+// Two folds: the leave-one-out scores are the other fold's mean IoU, so the jackknife
+// error is half their difference.
+TEST(JackknifeStandardError, IsHalfTheDifferenceForTwoFoldsAndZeroWhenFoldsAgree) {
+  Confusion right, wrong;
+  for (std::size_t c = 0; c < kClassCount; ++c) {
+    const auto k = static_cast<WeatherClass>(c);
+    right.add(k, k);
+    right.add(k, k);
+    wrong.add(k, k);
+    wrong.add(k, c == 0 ? WeatherClass::rain : k);  // one clear frame called rain
+  }
+  const double wrong_iou = (1.0 / 2.0 + 2.0 / 3.0 + 1.0) / 3.0;
+  ASSERT_NEAR(wrong.mean_iou(), wrong_iou, 1e-12);
+  EXPECT_NEAR(jackknife_standard_error({right, wrong}), (1.0 - wrong_iou) / 2.0, 1e-12);
+  EXPECT_DOUBLE_EQ(jackknife_standard_error({right, right, right}), 0.0);
+  EXPECT_DOUBLE_EQ(jackknife_standard_error({wrong}), 0.0);
+  EXPECT_DOUBLE_EQ(jackknife_standard_error({}), 0.0);
+}
+
+TEST_F(Training, ChoosesTheSmallestCostWithinOneStandardErrorOfTheBest) {
+  const TrainResult result = train_model(select_split(all_, "train"), Classifier::best);
+  const CvScore* best = nullptr;
+  for (const CvScore& s : result.cv) {
+    if (s.classifier == result.classifier && (best == nullptr || s.mean_iou > best->mean_iou)) {
+      best = &s;
+    }
+  }
+  ASSERT_NE(best, nullptr);
+  double smallest = 0.0;
+  for (const CvScore& s : result.cv) {
+    EXPECT_GE(s.standard_error, 0.0);
+    if (s.classifier == result.classifier && s.mean_iou >= best->mean_iou - best->standard_error &&
+        smallest == 0.0) {
+      smallest = s.cost;
+    }
+  }
+  EXPECT_EQ(result.cost, smallest);
+}
+
 TEST_F(Training, GroupedFoldsNeverSplitASource) {
   const std::vector<Frame> frames = select_split(all_, "train");
   const std::vector<Fold> folds = source_folds(frames);

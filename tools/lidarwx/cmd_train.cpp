@@ -32,7 +32,7 @@ Command add_train_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "Model file (.lwxm)")->required();
   cmd->add_option("--classifier", a->classifier,
                   "svm (liblinear, the paper's), softmax (multinomial logistic regression) or "
-                  "best (softmax unless the SVM cross-validates more than 0.01 better)")
+                  "best (softmax unless the SVM cross-validates more than one standard error better)")
       ->check(CLI::IsMember({"svm", "softmax", "best"}))
       ->capture_default_str();
   return [a]() {
@@ -55,8 +55,9 @@ Command add_train_command(CLI::App& app) {
     std::printf("training frames: %zu, folds (sources): %zu\n", frames.size(),
                 train::source_folds(frames).size());
     for (const train::CvScore& score : result.cv) {
-      std::printf("%-7s C = %-6g  cross-validated mean IoU = %.4f\n",
-                  train::to_string(score.classifier), score.cost, score.mean_iou);
+      std::printf("%-7s C = %-6g  cross-validated mean IoU = %.4f +- %.4f\n",
+                  train::to_string(score.classifier), score.cost, score.mean_iou,
+                  score.standard_error);
     }
     std::printf("chosen: %s, C = %g\n", train::to_string(result.classifier), result.cost);
     std::printf("softmax temperature (out-of-fold likelihood): %.4f\n",

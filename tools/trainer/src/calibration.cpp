@@ -38,17 +38,6 @@ std::array<double, kClassCount> probabilities(const FloatModel& model, const Fea
   return softmax(margins(model, x), model.temperature);
 }
 
-WeatherClass decide(const FloatModel& model, const FeatureVector& x) {
-  const std::array<double, kClassCount> m = margins(model, x);
-  std::size_t best = 0;  // as predict(): ties to the lower index
-  for (std::size_t c = 1; c < kClassCount; ++c) {
-    best = m[c] > m[best] ? c : best;
-  }
-  const double p = softmax(m, model.temperature)[best];
-  return best != 0 && p <= kMinAlarmProbabilityQ16 / 65536.0 ? WeatherClass::clear
-                                                              : static_cast<WeatherClass>(best);
-}
-
 double fit_temperature(const std::vector<std::array<double, kClassCount>>& margins,
                        const std::vector<WeatherClass>& truth) {
   if (margins.empty()) {

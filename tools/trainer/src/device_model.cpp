@@ -190,7 +190,7 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
       ++e.second;
     }
     if (reference != nullptr) {
-      result.agreement += decide(*reference, frame.features) == decision.cls ? 1U : 0U;
+      result.agreement += predict(*reference, frame.features) == decision.cls ? 1U : 0U;
       const std::array<double, kClassCount> m = margins(*reference, frame.features);
       for (std::size_t c = 0; c < kClassCount; ++c) {
         const auto ref = static_cast<std::int64_t>(std::llround(std::ldexp(m[c], kScoreFracBits)));

@@ -169,6 +169,7 @@ TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier)
   for (const Classifier family : families) {
     for (const double cost : kCostGrid) {
       Confusion pooled;
+      std::vector<Confusion> per_fold;
       std::vector<std::array<double, kClassCount>> oof;
       std::vector<WeatherClass> truth;
       for (const Fold& fold : folds) {
@@ -180,39 +181,49 @@ TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier)
           subset.push_back(frames[i]);
         }
         const FloatModel m = fit_family(family, subset, cost);
+        Confusion this_fold;
         for (const std::size_t i : fold.validation) {
-          pooled.add(frames[i].cls, predict(m, frames[i].features));
+          const WeatherClass p = predict(m, frames[i].features);
+          pooled.add(frames[i].cls, p);
+          this_fold.add(frames[i].cls, p);
           oof.push_back(margins(m, frames[i].features));
           truth.push_back(frames[i].cls);
         }
+        per_fold.push_back(this_fold);
       }
-      result.cv.push_back(CvScore{family, cost, pooled.mean_iou()});
+      result.cv.push_back(
+          CvScore{family, cost, pooled.mean_iou(), jackknife_standard_error(per_fold)});
       oof_margins.push_back(std::move(oof));
       oof_truth.push_back(std::move(truth));
     }
   }
-  // The family: softmax regression unless the SVM's best score beats softmax's best by
-  // more than kCostTolerance (scores that close are within the noise of a few dozen
-  // validation sources, and softmax's probabilities are its own maximum-likelihood fit,
-  // not a temperature laid over hinge-loss margins). In the family, the smallest C (the
-  // strongest regularisation) within kCostTolerance of its best: the simpler model
-  // carries better to recordings unlike the training scenes.
+  // The one-standard-error rule (Hastie, Tibshirani, Friedman, The Elements of Statistical
+  // Learning, 7.10), with the standard error of the best score from the jackknife over
+  // sources. The family: softmax regression unless the SVM's best score beats softmax's best
+  // by more than that error (softmax's probabilities are its own maximum-likelihood fit, not
+  // a temperature laid over hinge-loss margins). In the family, the smallest C (the strongest
+  // regularisation) whose score is within one standard error of the family's best: a
+  // difference smaller than the error is noise of the few dozen validation sources.
   auto family_best = [&result](Classifier family) {
-    double b = -1.0;
+    const CvScore* b = nullptr;
     for (const CvScore& s : result.cv) {
-      b = s.classifier == family ? std::fmax(b, s.mean_iou) : b;
+      b = s.classifier == family && (b == nullptr || s.mean_iou > b->mean_iou) ? &s : b;
     }
-    return b;  // -1 when the family was not trained
+    return b;  // null when the family was not trained
   };
-  const double svm_best = family_best(Classifier::svm);
-  const double softmax_best = family_best(Classifier::softmax);
-  result.classifier = softmax_best >= 0.0 && !(svm_best > softmax_best + kCostTolerance)
-                          ? Classifier::softmax
-                          : Classifier::svm;
-  const double best = result.classifier == Classifier::svm ? svm_best : softmax_best;
+  const CvScore* svm_best = family_best(Classifier::svm);
+  const CvScore* softmax_best = family_best(Classifier::softmax);
+  result.classifier =
+      softmax_best != nullptr &&
+              !(svm_best != nullptr &&
+                svm_best->mean_iou > softmax_best->mean_iou + softmax_best->standard_error)
+          ? Classifier::softmax
+          : Classifier::svm;
+  const CvScore& best = *(result.classifier == Classifier::svm ? svm_best : softmax_best);
+  const double threshold = best.mean_iou - best.standard_error;
   std::size_t chosen = 0;
   while (result.cv[chosen].classifier != result.classifier ||
-         result.cv[chosen].mean_iou < best - kCostTolerance) {
+         result.cv[chosen].mean_iou < threshold) {
     ++chosen;
   }
   result.cost = result.cv[chosen].cost;

@@ -1,4 +1,6 @@
 // Confusion matrix and the paper's per-class rates.
+#include <cmath>
+
 #include "lidarwx/train/training.hpp"
 
 namespace lidarwx::train {
@@ -58,6 +60,38 @@ double Confusion::mean_iou() const {
     }
   }
   return n == 0 ? 0.0 : sum / static_cast<double>(n);
+}
+
+double jackknife_standard_error(const std::vector<Confusion>& fold_confusions) {
+  const std::size_t n = fold_confusions.size();
+  if (n < 2) {
+    return 0.0;
+  }
+  Confusion total;
+  for (const Confusion& fold : fold_confusions) {
+    for (std::size_t t = 0; t < kClassCount; ++t) {
+      for (std::size_t p = 0; p < kClassCount; ++p) {
+        total.count[t][p] += fold.count[t][p];
+      }
+    }
+  }
+  std::vector<double> left_out(n);
+  double mean = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Confusion rest = total;
+    for (std::size_t t = 0; t < kClassCount; ++t) {
+      for (std::size_t p = 0; p < kClassCount; ++p) {
+        rest.count[t][p] -= fold_confusions[i].count[t][p];
+      }
+    }
+    left_out[i] = rest.mean_iou();
+    mean += left_out[i] / static_cast<double>(n);
+  }
+  double squares = 0.0;
+  for (const double v : left_out) {
+    squares += (v - mean) * (v - mean);
+  }
+  return std::sqrt(static_cast<double>(n - 1) / static_cast<double>(n) * squares);
 }
 
 }  // namespace lidarwx::train

@@ -59,15 +59,12 @@ FloatModel fit_softmax(const std::vector<Frame>& frames, double cost);
 enum class Classifier : std::uint8_t {
   svm,      ///< liblinear one-vs-rest L2-loss SVM (the paper's)
   softmax,  ///< multinomial logistic regression
-  best,     ///< softmax, unless the SVM cross-validates more than kCostTolerance better
+  best,     ///< softmax, unless the SVM cross-validates more than a standard error better
 };
 const char* to_string(Classifier classifier);
 
 std::array<double, kClassCount> margins(const FloatModel& model, const FeatureVector& x);
 WeatherClass predict(const FloatModel& model, const FeatureVector& x);  ///< ties: lower index
-/// The device's decision rule in double precision: predict(), then rain or fog with a
-/// calibrated probability of at most one half becomes clear (kMinAlarmProbabilityQ16).
-WeatherClass decide(const FloatModel& model, const FeatureVector& x);
 
 /// Confusion matrix, count[truth][predicted].
 struct Confusion {
@@ -123,19 +120,21 @@ class KnnClassifier {
   std::size_t k_;
 };
 
-/// C is the smallest cost whose cross-validated mean IoU is within this of the best.
-inline constexpr double kCostTolerance = 0.01;
-
 struct CvScore {
   Classifier classifier = Classifier::svm;
   double cost = 0.0;
-  double mean_iou = 0.0;  ///< pooled over all validation folds
+  double mean_iou = 0.0;        ///< pooled over all validation folds
+  double standard_error = 0.0;  ///< of mean_iou: jackknife over the folds (sources)
 };
+
+/// Jackknife standard error of the pooled mean IoU over folds: the spread of the pooled score
+/// with one fold's validation frames left out. Deterministic; 0 with fewer than two folds.
+double jackknife_standard_error(const std::vector<Confusion>& fold_confusions);
 
 struct TrainResult {
   std::vector<CvScore> cv;
   Classifier classifier = Classifier::svm;  ///< the family chosen (never `best`)
-  double cost = 0.0;  ///< chosen C (smallest within kCostTolerance of the best mean IoU)
+  double cost = 0.0;  ///< chosen C (smallest within one standard error of the best mean IoU)
   FloatModel float_model;
   LinearWeatherModel device{};
   std::uint32_t clipped = 0;  ///< values saturated by quantize_weight in the conversion
