@@ -100,6 +100,23 @@ TEST(JackknifeStandardError, IsHalfTheDifferenceForTwoFoldsAndZeroWhenFoldsAgree
   EXPECT_DOUBLE_EQ(jackknife_standard_error({}), 0.0);
 }
 
+// The margins are the measured standard errors, not a fixed 0.01: with an error of 0.03 the
+// SVM's 0.975 does not beat softmax's 0.96, and softmax's 0.94 at C = 0.1 is within one
+// error of its best; with an error of 0.005 the SVM wins, at its best C.
+TEST(ChooseModel, UsesOneStandardErrorOfTheBestForFamilyAndCost) {
+  const std::vector<CvScore> noisy = {
+      {Classifier::svm, 0.1, 0.90, 0.01},     {Classifier::svm, 1.0, 0.975, 0.01},
+      {Classifier::softmax, 0.01, 0.80, 0.03}, {Classifier::softmax, 0.1, 0.94, 0.03},
+      {Classifier::softmax, 1.0, 0.96, 0.03}};
+  EXPECT_EQ(choose_model(noisy), 3U);
+  std::vector<CvScore> tight = noisy;
+  for (CvScore& s : tight) s.standard_error = 0.005;
+  EXPECT_EQ(choose_model(tight), 1U);
+  const std::vector<CvScore> svm_only = {{Classifier::svm, 0.1, 0.97, 0.0},
+                                         {Classifier::svm, 1.0, 0.98, 0.02}};
+  EXPECT_EQ(choose_model(svm_only), 0U);
+}
+
 TEST_F(Training, ChoosesTheSmallestCostWithinOneStandardErrorOfTheBest) {
   const TrainResult result = train_model(select_split(all_, "train"), Classifier::best);
   const CvScore* best = nullptr;

@@ -153,6 +153,38 @@ const char* to_string(Classifier classifier) {
   return "?";
 }
 
+std::size_t choose_model(const std::vector<CvScore>& cv) {
+  // The one-standard-error rule (Hastie, Tibshirani, Friedman, The Elements of Statistical
+  // Learning, 7.10), with the standard error of the best score from the jackknife over
+  // sources. The family: softmax regression unless the SVM's best score beats softmax's best
+  // by more than that error (softmax's probabilities are its own maximum-likelihood fit, not
+  // a temperature laid over hinge-loss margins). In the family, the smallest C (the strongest
+  // regularisation) whose score is within one standard error of the family's best: a
+  // difference smaller than the error is noise of the few dozen validation sources.
+  auto family_best = [&cv](Classifier family) {
+    const CvScore* b = nullptr;
+    for (const CvScore& s : cv) {
+      b = s.classifier == family && (b == nullptr || s.mean_iou > b->mean_iou) ? &s : b;
+    }
+    return b;  // null when the family was not trained
+  };
+  const CvScore* svm_best = family_best(Classifier::svm);
+  const CvScore* softmax_best = family_best(Classifier::softmax);
+  const Classifier family =
+      softmax_best != nullptr &&
+              !(svm_best != nullptr &&
+                svm_best->mean_iou > softmax_best->mean_iou + softmax_best->standard_error)
+          ? Classifier::softmax
+          : Classifier::svm;
+  const CvScore& best = *(family == Classifier::svm ? svm_best : softmax_best);
+  const double threshold = best.mean_iou - best.standard_error;
+  std::size_t chosen = 0;
+  while (cv[chosen].classifier != family || cv[chosen].mean_iou < threshold) {
+    ++chosen;
+  }
+  return chosen;
+}
+
 TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier) {
   TrainResult result;
   const std::vector<Fold> folds = source_folds(frames);
@@ -197,35 +229,8 @@ TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier)
       oof_truth.push_back(std::move(truth));
     }
   }
-  // The one-standard-error rule (Hastie, Tibshirani, Friedman, The Elements of Statistical
-  // Learning, 7.10), with the standard error of the best score from the jackknife over
-  // sources. The family: softmax regression unless the SVM's best score beats softmax's best
-  // by more than that error (softmax's probabilities are its own maximum-likelihood fit, not
-  // a temperature laid over hinge-loss margins). In the family, the smallest C (the strongest
-  // regularisation) whose score is within one standard error of the family's best: a
-  // difference smaller than the error is noise of the few dozen validation sources.
-  auto family_best = [&result](Classifier family) {
-    const CvScore* b = nullptr;
-    for (const CvScore& s : result.cv) {
-      b = s.classifier == family && (b == nullptr || s.mean_iou > b->mean_iou) ? &s : b;
-    }
-    return b;  // null when the family was not trained
-  };
-  const CvScore* svm_best = family_best(Classifier::svm);
-  const CvScore* softmax_best = family_best(Classifier::softmax);
-  result.classifier =
-      softmax_best != nullptr &&
-              !(svm_best != nullptr &&
-                svm_best->mean_iou > softmax_best->mean_iou + softmax_best->standard_error)
-          ? Classifier::softmax
-          : Classifier::svm;
-  const CvScore& best = *(result.classifier == Classifier::svm ? svm_best : softmax_best);
-  const double threshold = best.mean_iou - best.standard_error;
-  std::size_t chosen = 0;
-  while (result.cv[chosen].classifier != result.classifier ||
-         result.cv[chosen].mean_iou < threshold) {
-    ++chosen;
-  }
+  const std::size_t chosen = choose_model(result.cv);
+  result.classifier = result.cv[chosen].classifier;
   result.cost = result.cv[chosen].cost;
   result.float_model = fit_family(result.classifier, frames, result.cost);
   result.float_model.temperature = fit_temperature(oof_margins[chosen], oof_truth[chosen]);

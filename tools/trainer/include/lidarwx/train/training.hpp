@@ -127,6 +127,12 @@ struct CvScore {
   double standard_error = 0.0;  ///< of mean_iou: jackknife over the folds (sources)
 };
 
+/// Index in cv (in kCostGrid order per family, as train_model fills it) of the model to
+/// ship, by the one-standard-error rule: softmax unless the SVM's best beats softmax's best
+/// by more than softmax's standard error; then the smallest C whose score is within one
+/// standard error of that family's best. cv must not be empty.
+std::size_t choose_model(const std::vector<CvScore>& cv);
+
 /// Jackknife standard error of the pooled mean IoU over folds: the spread of the pooled score
 /// with one fold's validation frames left out. Deterministic; 0 with fewer than two folds.
 double jackknife_standard_error(const std::vector<Confusion>& fold_confusions);
