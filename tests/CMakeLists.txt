@@ -186,7 +186,7 @@ if(NOT CMAKE_CROSSCOMPILING)
     add_test(NAME models_regenerate_byte_for_byte
       COMMAND ${PROJECT_SOURCE_DIR}/tools/regenerate-models.sh --check $<TARGET_FILE:lidarwx>
               ${CMAKE_CURRENT_BINARY_DIR}/regenerated_models)
-    set_tests_properties(models_regenerate_byte_for_byte PROPERTIES TIMEOUT 900)
+    set_tests_properties(models_regenerate_byte_for_byte PROPERTIES TIMEOUT 1800)
   endif()
   # lidarwx replay into a loopback socket: content, order, timing ratios.
   add_test(NAME replay_cli_tests

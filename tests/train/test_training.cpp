@@ -72,7 +72,10 @@ TEST_F(Training, ReadsCompleteFramesOnly) {
 
 TEST_F(Training, SeparableDataReachesMeanIouOneOnTheTestSplit) {
   const TrainResult result = train_model(select_split(all_, "train"));
-  EXPECT_EQ(result.cv.size(), kCostGrid.size());
+  EXPECT_EQ(result.cv.size(), kCostGrid.size() * kFeatureSets.size());
+  // The classes differ only in three of the paper's features: the counts alone cannot
+  // separate them, so cross-validation must choose all features.
+  EXPECT_EQ(result.features, FeatureSet::all);
   EXPECT_EQ(result.clipped, 0U);
   const std::vector<Frame> test = select_split(all_, "test");
   const EvalResult eval = evaluate(result.device, test, &result.float_model);
@@ -115,6 +118,13 @@ TEST(ChooseModel, UsesOneStandardErrorOfTheBestForFamilyAndCost) {
   const std::vector<CvScore> svm_only = {{Classifier::svm, 0.1, 0.97, 0.0},
                                          {Classifier::svm, 1.0, 0.98, 0.02}};
   EXPECT_EQ(choose_model(svm_only), 0U);
+  // Within the error, fewer features wins over a smaller C.
+  const std::vector<CvScore> sets = {
+      {Classifier::softmax, 0.1, 0.95, 0.02, FeatureSet::all},
+      {Classifier::softmax, 1.0, 0.96, 0.02, FeatureSet::all},
+      {Classifier::softmax, 10.0, 0.945, 0.02, FeatureSet::isolated_returns},
+      {Classifier::softmax, 0.1, 0.90, 0.02, FeatureSet::isolated_returns}};
+  EXPECT_EQ(choose_model(sets), 2U);
 }
 
 TEST_F(Training, ChoosesTheSmallestCostWithinOneStandardErrorOfTheBest) {
@@ -135,6 +145,22 @@ TEST_F(Training, ChoosesTheSmallestCostWithinOneStandardErrorOfTheBest) {
     }
   }
   EXPECT_EQ(result.cost, smallest);
+}
+
+TEST_F(Training, AFeatureOutsideTheSetGetsWeightZero) {
+  const std::vector<Frame> frames = select_split(all_, "train");
+  for (const FloatModel& m : {fit(frames, 1.0, FeatureSet::isolated_returns),
+                              fit_softmax(frames, 1.0, FeatureSet::isolated_returns)}) {
+    for (std::size_t c = 0; c < kClassCount; ++c) {
+      for (std::size_t f = 0; f < kPaperFeatureCount; ++f) {
+        EXPECT_EQ(m.weight[c][f], 0.0) << "class " << c << " feature " << f;
+      }
+    }
+    EXPECT_NE(m.inv_std[0], 0.0);  // the standardisation still covers every feature
+  }
+  EXPECT_FALSE(uses(FeatureSet::isolated_returns, kPaperFeatureCount - 1));
+  EXPECT_TRUE(uses(FeatureSet::isolated_returns, kPaperFeatureCount));
+  EXPECT_TRUE(uses(FeatureSet::all, 0));
 }
 
 TEST_F(Training, GroupedFoldsNeverSplitASource) {

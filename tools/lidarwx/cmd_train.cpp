@@ -20,6 +20,7 @@ Command add_train_command(CLI::App& app) {
     std::string mode = "dual";
     std::string out;
     std::string classifier = "svm";
+    std::string features = "best";
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -34,6 +35,12 @@ Command add_train_command(CLI::App& app) {
                   "svm (liblinear, the paper's), softmax (multinomial logistic regression) or "
                   "best (softmax unless the SVM cross-validates more than one standard error better)")
       ->check(CLI::IsMember({"svm", "softmax", "best"}))
+      ->capture_default_str();
+  cmd->add_option("--features", a->features,
+                  "Features the class scores may use: all (the paper's 16 and the 18 "
+                  "isolated-return counts), isolated (the counts only), or best (both "
+                  "cross-validated; the counts unless all is more than one standard error better)")
+      ->check(CLI::IsMember({"all", "isolated", "best"}))
       ->capture_default_str();
   return [a]() {
     std::vector<train::Frame> frames;
@@ -51,15 +58,19 @@ Command add_train_command(CLI::App& app) {
     const train::Classifier family = a->classifier == "softmax" ? train::Classifier::softmax
                                      : a->classifier == "best"  ? train::Classifier::best
                                                                 : train::Classifier::svm;
-    const train::TrainResult result = train::train_model(frames, family);
+    std::vector<train::FeatureSet> sets;  // empty: every set
+    if (a->features == "all") sets = {train::FeatureSet::all};
+    if (a->features == "isolated") sets = {train::FeatureSet::isolated_returns};
+    const train::TrainResult result = train::train_model(frames, family, sets);
     std::printf("training frames: %zu, folds (sources): %zu\n", frames.size(),
                 train::source_folds(frames).size());
     for (const train::CvScore& score : result.cv) {
-      std::printf("%-7s C = %-6g  cross-validated mean IoU = %.4f +- %.4f\n",
-                  train::to_string(score.classifier), score.cost, score.mean_iou,
-                  score.standard_error);
+      std::printf("%-8s %-7s C = %-6g  cross-validated mean IoU = %.4f +- %.4f\n",
+                  train::to_string(score.features), train::to_string(score.classifier),
+                  score.cost, score.mean_iou, score.standard_error);
     }
-    std::printf("chosen: %s, C = %g\n", train::to_string(result.classifier), result.cost);
+    std::printf("chosen: %s, %s features, C = %g\n", train::to_string(result.classifier),
+                train::to_string(result.features), result.cost);
     std::printf("softmax temperature (out-of-fold likelihood): %.4f\n",
                 result.float_model.temperature);
     std::printf("regression heads (log2 MOR in fog, rain rate in rain): %s\n",

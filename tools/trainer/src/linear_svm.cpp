@@ -49,7 +49,15 @@ FloatModel standardisation_of(const std::vector<Frame>& frames) {
   return model;
 }
 
-FloatModel fit(const std::vector<Frame>& frames, double cost) {
+const char* to_string(FeatureSet set) {
+  return set == FeatureSet::isolated_returns ? "isolated" : "all";
+}
+
+bool uses(FeatureSet set, std::size_t feature) {
+  return set == FeatureSet::all || feature >= kPaperFeatureCount;
+}
+
+FloatModel fit(const std::vector<Frame>& frames, double cost, FeatureSet set) {
   FloatModel model;
   standardisation(frames, &model);
   const std::size_t row = kFeatureCount + 2;  // features, bias, terminator
@@ -60,7 +68,9 @@ FloatModel fit(const std::vector<Frame>& frames, double cost) {
   for (std::size_t i = 0; i < frames.size(); ++i) {
     feature_node* node = &nodes[i * row];
     for (std::size_t f = 0; f < kFeatureCount; ++f) {
-      node[f] = {static_cast<int>(f + 1), z_value(model, frames[i].features, f)};
+      // A feature outside the set is 0 everywhere: its weight stays exactly 0.
+      const double z = uses(set, f) ? z_value(model, frames[i].features, f) : 0.0;
+      node[f] = {static_cast<int>(f + 1), z};
     }
     node[kFeatureCount] = {static_cast<int>(kFeatureCount + 1), 1.0};
     node[kFeatureCount + 1] = {-1, 0.0};
@@ -158,9 +168,11 @@ std::size_t choose_model(const std::vector<CvScore>& cv) {
   // Learning, 7.10), with the standard error of the best score from the jackknife over
   // sources. The family: softmax regression unless the SVM's best score beats softmax's best
   // by more than that error (softmax's probabilities are its own maximum-likelihood fit, not
-  // a temperature laid over hinge-loss margins). In the family, the smallest C (the strongest
-  // regularisation) whose score is within one standard error of the family's best: a
-  // difference smaller than the error is noise of the few dozen validation sources.
+  // a temperature laid over hinge-loss margins). In the family, the simplest entry whose
+  // score is within one standard error of the family's best: a difference smaller than the
+  // error is noise of the few dozen validation sources, and the simpler model carries better
+  // to scenes unlike the training ones. Simpler is fewer features first (the isolated-return
+  // counts do not depend on the scene), then the smaller C (stronger regularisation).
   auto family_best = [&cv](Classifier family) {
     const CvScore* b = nullptr;
     for (const CvScore& s : cv) {
@@ -178,61 +190,86 @@ std::size_t choose_model(const std::vector<CvScore>& cv) {
           : Classifier::svm;
   const CvScore& best = *(family == Classifier::svm ? svm_best : softmax_best);
   const double threshold = best.mean_iou - best.standard_error;
-  std::size_t chosen = 0;
-  while (cv[chosen].classifier != family || cv[chosen].mean_iou < threshold) {
-    ++chosen;
+  std::size_t chosen = cv.size();
+  for (std::size_t i = 0; i < cv.size(); ++i) {
+    if (cv[i].classifier != family || cv[i].mean_iou < threshold) {
+      continue;
+    }
+    const bool simpler =
+        chosen == cv.size() || cv[i].features < cv[chosen].features ||
+        (cv[i].features == cv[chosen].features && cv[i].cost < cv[chosen].cost);
+    chosen = simpler ? i : chosen;
   }
-  return chosen;
+  return chosen;  // the family's best itself always qualifies
 }
 
-TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier) {
+TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier,
+                        const std::vector<FeatureSet>& sets) {
   TrainResult result;
   const std::vector<Fold> folds = source_folds(frames);
-  // Out-of-fold margins of every (family, C): the calibration is fitted on frames of
+  // Out-of-fold margins of every (feature set, family, C): the calibration is fitted on frames of
   // sources the fold's model has not seen, like the test frames.
   std::vector<std::vector<std::array<double, kClassCount>>> oof_margins;
   std::vector<std::vector<WeatherClass>> oof_truth;
   std::vector<Classifier> families;
   if (classifier != Classifier::softmax) families.push_back(Classifier::svm);
   if (classifier != Classifier::svm) families.push_back(Classifier::softmax);
-  auto fit_family = [](Classifier family, const std::vector<Frame>& subset, double cost) {
-    return family == Classifier::svm ? fit(subset, cost) : fit_softmax(subset, cost);
+  auto fit_family = [](Classifier family, const std::vector<Frame>& subset, double cost,
+                       FeatureSet set) {
+    return family == Classifier::svm ? fit(subset, cost, set) : fit_softmax(subset, cost, set);
   };
-  for (const Classifier family : families) {
-    for (const double cost : kCostGrid) {
-      Confusion pooled;
-      std::vector<Confusion> per_fold;
-      std::vector<std::array<double, kClassCount>> oof;
-      std::vector<WeatherClass> truth;
-      for (const Fold& fold : folds) {
-        if (fold.train.empty()) {
-          continue;
-        }
-        std::vector<Frame> subset;
-        for (const std::size_t i : fold.train) {
-          subset.push_back(frames[i]);
-        }
-        const FloatModel m = fit_family(family, subset, cost);
-        Confusion this_fold;
-        for (const std::size_t i : fold.validation) {
-          const WeatherClass p = predict(m, frames[i].features);
-          pooled.add(frames[i].cls, p);
-          this_fold.add(frames[i].cls, p);
-          oof.push_back(margins(m, frames[i].features));
-          truth.push_back(frames[i].cls);
-        }
-        per_fold.push_back(this_fold);
+  const std::vector<FeatureSet> feature_sets =
+      sets.empty() ? std::vector<FeatureSet>(kFeatureSets.begin(), kFeatureSets.end()) : sets;
+  struct Config {
+    FeatureSet set;
+    Classifier family;
+    double cost;
+  };
+  std::vector<Config> configs;
+  for (const FeatureSet set : feature_sets) {
+    for (const Classifier family : families) {
+      for (const double cost : kCostGrid) {
+        configs.push_back(Config{set, family, cost});
       }
-      result.cv.push_back(
-          CvScore{family, cost, pooled.mean_iou(), jackknife_standard_error(per_fold)});
-      oof_margins.push_back(std::move(oof));
-      oof_truth.push_back(std::move(truth));
     }
+  }
+  for (const Config& config : configs) {
+    const FeatureSet set = config.set;
+    const Classifier family = config.family;
+    const double cost = config.cost;
+    Confusion pooled;
+    std::vector<Confusion> per_fold;
+    std::vector<std::array<double, kClassCount>> oof;
+    std::vector<WeatherClass> truth;
+    for (const Fold& fold : folds) {
+      if (fold.train.empty()) {
+        continue;
+      }
+      std::vector<Frame> subset;
+      for (const std::size_t i : fold.train) {
+        subset.push_back(frames[i]);
+      }
+      const FloatModel m = fit_family(family, subset, cost, set);
+      Confusion this_fold;
+      for (const std::size_t i : fold.validation) {
+        const WeatherClass p = predict(m, frames[i].features);
+        pooled.add(frames[i].cls, p);
+        this_fold.add(frames[i].cls, p);
+        oof.push_back(margins(m, frames[i].features));
+        truth.push_back(frames[i].cls);
+      }
+      per_fold.push_back(this_fold);
+    }
+    result.cv.push_back(
+        CvScore{family, cost, pooled.mean_iou(), jackknife_standard_error(per_fold), set});
+    oof_margins.push_back(std::move(oof));
+    oof_truth.push_back(std::move(truth));
   }
   const std::size_t chosen = choose_model(result.cv);
   result.classifier = result.cv[chosen].classifier;
+  result.features = result.cv[chosen].features;
   result.cost = result.cv[chosen].cost;
-  result.float_model = fit_family(result.classifier, frames, result.cost);
+  result.float_model = fit_family(result.classifier, frames, result.cost, result.features);
   result.float_model.temperature = fit_temperature(oof_margins[chosen], oof_truth[chosen]);
   fit_regression(frames, &result.float_model);
   result.device = to_device(result.float_model, &result.clipped);

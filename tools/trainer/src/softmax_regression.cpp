@@ -70,7 +70,7 @@ double objective(const Problem& p, const Eigen::VectorXd& theta, Eigen::VectorXd
 
 }  // namespace
 
-FloatModel fit_softmax(const std::vector<Frame>& frames, double cost) {
+FloatModel fit_softmax(const std::vector<Frame>& frames, double cost, FeatureSet set) {
   FloatModel model = standardisation_of(frames);
   Problem p;
   const auto n = static_cast<Eigen::Index>(frames.size());
@@ -85,7 +85,8 @@ FloatModel fit_softmax(const std::vector<Frame>& frames, double cost) {
   for (Eigen::Index i = 0; i < n; ++i) {
     const Frame& frame = frames[static_cast<std::size_t>(i)];
     for (std::size_t f = 0; f < kFeatureCount; ++f) {
-      p.z(i, static_cast<Eigen::Index>(f)) = z_value(model, frame.features, f);
+      // A feature outside the set is 0 everywhere: its weight stays exactly 0.
+      p.z(i, static_cast<Eigen::Index>(f)) = uses(set, f) ? z_value(model, frame.features, f) : 0.0;
     }
     p.z(i, kD - 1) = 1.0;
     const auto c = static_cast<std::size_t>(frame.cls);

@@ -47,13 +47,28 @@ struct FloatModel {
   bool has_regression = false;
 };
 
+/// The features the class scores may use (the others get weight 0; the standardisation and
+/// the regression heads always cover all of them).
+enum class FeatureSet : std::uint8_t {
+  /// The 18 isolated-return counts only: the weather evidence that does not depend on the
+  /// scene. The simpler set, tried first.
+  isolated_returns,
+  all,  ///< the paper's 16 and the 18 counts
+};
+inline constexpr std::array<FeatureSet, 2> kFeatureSets = {FeatureSet::isolated_returns,
+                                                           FeatureSet::all};
+const char* to_string(FeatureSet set);
+bool uses(FeatureSet set, std::size_t feature);
+
 /// Only the standardisation of `frames` (mean, 1/std, range): weights zero.
 FloatModel standardisation_of(const std::vector<Frame>& frames);
-/// Standardisation from `frames`, then liblinear with cost C. frames must not be empty.
-FloatModel fit(const std::vector<Frame>& frames, double cost);
+/// Standardisation from `frames`, then liblinear with cost C on the features of `set`.
+/// frames must not be empty.
+FloatModel fit(const std::vector<Frame>& frames, double cost, FeatureSet set = FeatureSet::all);
 /// Multinomial logistic regression with L2 cost C (weights only), class-balanced, on the
 /// same standardisation: the device scores it exactly like the SVM.
-FloatModel fit_softmax(const std::vector<Frame>& frames, double cost);
+FloatModel fit_softmax(const std::vector<Frame>& frames, double cost,
+                       FeatureSet set = FeatureSet::all);
 
 /// How the linear class scores are trained.
 enum class Classifier : std::uint8_t {
@@ -125,12 +140,13 @@ struct CvScore {
   double cost = 0.0;
   double mean_iou = 0.0;        ///< pooled over all validation folds
   double standard_error = 0.0;  ///< of mean_iou: jackknife over the folds (sources)
+  FeatureSet features = FeatureSet::all;
 };
 
-/// Index in cv (in kCostGrid order per family, as train_model fills it) of the model to
-/// ship, by the one-standard-error rule: softmax unless the SVM's best beats softmax's best
-/// by more than softmax's standard error; then the smallest C whose score is within one
-/// standard error of that family's best. cv must not be empty.
+/// Index in cv of the model to ship, by the one-standard-error rule: the family is softmax
+/// unless the SVM's best beats softmax's best by more than softmax's standard error; then,
+/// of that family's entries within one standard error of its best, the simplest: the
+/// smaller feature set (kFeatureSets order), then the smallest C. cv must not be empty.
 std::size_t choose_model(const std::vector<CvScore>& cv);
 
 /// Jackknife standard error of the pooled mean IoU over folds: the spread of the pooled score
@@ -140,15 +156,18 @@ double jackknife_standard_error(const std::vector<Confusion>& fold_confusions);
 struct TrainResult {
   std::vector<CvScore> cv;
   Classifier classifier = Classifier::svm;  ///< the family chosen (never `best`)
+  FeatureSet features = FeatureSet::all;     ///< the feature set chosen
   double cost = 0.0;  ///< chosen C (smallest within one standard error of the best mean IoU)
   FloatModel float_model;
   LinearWeatherModel device{};
   std::uint32_t clipped = 0;  ///< values saturated by quantize_weight in the conversion
 };
 
-/// Grouped CV over kCostGrid, then the final model on all frames. frames must not be empty.
+/// Grouped CV over kCostGrid and `sets` (kFeatureSets when empty), then the final model on
+/// all frames. frames must not be empty.
 TrainResult train_model(const std::vector<Frame>& frames,
-                        Classifier classifier = Classifier::svm);
+                        Classifier classifier = Classifier::svm,
+                        const std::vector<FeatureSet>& sets = {});
 
 /// Fixed-point model from a float model (calibration log2(e), no regression heads).
 LinearWeatherModel to_device(const FloatModel& model, std::uint32_t* clipped);
