@@ -33,7 +33,8 @@ Command add_train_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "Model file (.lwxm)")->required();
   cmd->add_option("--classifier", a->classifier,
                   "svm (liblinear, the paper's), softmax (multinomial logistic regression) or "
-                  "best (softmax unless the SVM cross-validates more than one standard error better)")
+                  "best (softmax unless the SVM cross-validates more than one standard error "
+                  "better)")
       ->check(CLI::IsMember({"svm", "softmax", "best"}))
       ->capture_default_str();
   cmd->add_option("--features", a->features,

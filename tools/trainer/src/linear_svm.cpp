@@ -207,8 +207,8 @@ TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier,
                         const std::vector<FeatureSet>& sets) {
   TrainResult result;
   const std::vector<Fold> folds = source_folds(frames);
-  // Out-of-fold margins of every (feature set, family, C): the calibration is fitted on frames of
-  // sources the fold's model has not seen, like the test frames.
+  // Out-of-fold margins of every (feature set, family, C): the calibration is fitted on
+  // frames of sources the fold's model has not seen, like the test frames.
   std::vector<std::vector<std::array<double, kClassCount>>> oof_margins;
   std::vector<std::vector<WeatherClass>> oof_truth;
   std::vector<Classifier> families;
@@ -234,10 +234,6 @@ TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier,
     }
   }
   for (const Config& config : configs) {
-    const FeatureSet set = config.set;
-    const Classifier family = config.family;
-    const double cost = config.cost;
-    Confusion pooled;
     std::vector<Confusion> per_fold;
     std::vector<std::array<double, kClassCount>> oof;
     std::vector<WeatherClass> truth;
@@ -249,19 +245,21 @@ TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier,
       for (const std::size_t i : fold.train) {
         subset.push_back(frames[i]);
       }
-      const FloatModel m = fit_family(family, subset, cost, set);
+      const FloatModel m = fit_family(config.family, subset, config.cost, config.set);
       Confusion this_fold;
       for (const std::size_t i : fold.validation) {
-        const WeatherClass p = predict(m, frames[i].features);
-        pooled.add(frames[i].cls, p);
-        this_fold.add(frames[i].cls, p);
+        this_fold.add(frames[i].cls, predict(m, frames[i].features));
         oof.push_back(margins(m, frames[i].features));
         truth.push_back(frames[i].cls);
       }
       per_fold.push_back(this_fold);
     }
-    result.cv.push_back(
-        CvScore{family, cost, pooled.mean_iou(), jackknife_standard_error(per_fold), set});
+    Confusion pooled;  // over all validation folds
+    for (const Confusion& fold : per_fold) {
+      pooled += fold;
+    }
+    result.cv.push_back(CvScore{config.family, config.cost, pooled.mean_iou(),
+                                jackknife_standard_error(per_fold), config.set});
     oof_margins.push_back(std::move(oof));
     oof_truth.push_back(std::move(truth));
   }

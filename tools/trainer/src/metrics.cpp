@@ -16,6 +16,24 @@ void Confusion::add(WeatherClass truth, WeatherClass predicted) {
   ++count[static_cast<std::size_t>(truth)][static_cast<std::size_t>(predicted)];
 }
 
+Confusion& Confusion::operator+=(const Confusion& other) {
+  for (std::size_t t = 0; t < kClassCount; ++t) {
+    for (std::size_t p = 0; p < kClassCount; ++p) {
+      count[t][p] += other.count[t][p];
+    }
+  }
+  return *this;
+}
+
+Confusion& Confusion::operator-=(const Confusion& other) {
+  for (std::size_t t = 0; t < kClassCount; ++t) {
+    for (std::size_t p = 0; p < kClassCount; ++p) {
+      count[t][p] -= other.count[t][p];
+    }
+  }
+  return *this;
+}
+
 std::size_t Confusion::samples(std::size_t c) const {
   std::size_t n = 0;
   for (std::size_t p = 0; p < kClassCount; ++p) {
@@ -69,21 +87,13 @@ double jackknife_standard_error(const std::vector<Confusion>& fold_confusions) {
   }
   Confusion total;
   for (const Confusion& fold : fold_confusions) {
-    for (std::size_t t = 0; t < kClassCount; ++t) {
-      for (std::size_t p = 0; p < kClassCount; ++p) {
-        total.count[t][p] += fold.count[t][p];
-      }
-    }
+    total += fold;
   }
   std::vector<double> left_out(n);
   double mean = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     Confusion rest = total;
-    for (std::size_t t = 0; t < kClassCount; ++t) {
-      for (std::size_t p = 0; p < kClassCount; ++p) {
-        rest.count[t][p] -= fold_confusions[i].count[t][p];
-      }
-    }
+    rest -= fold_confusions[i];
     left_out[i] = rest.mean_iou();
     mean += left_out[i] / static_cast<double>(n);
   }

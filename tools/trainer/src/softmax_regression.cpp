@@ -86,7 +86,8 @@ FloatModel fit_softmax(const std::vector<Frame>& frames, double cost, FeatureSet
     const Frame& frame = frames[static_cast<std::size_t>(i)];
     for (std::size_t f = 0; f < kFeatureCount; ++f) {
       // A feature outside the set is 0 everywhere: its weight stays exactly 0.
-      p.z(i, static_cast<Eigen::Index>(f)) = uses(set, f) ? z_value(model, frame.features, f) : 0.0;
+      p.z(i, static_cast<Eigen::Index>(f)) =
+          uses(set, f) ? z_value(model, frame.features, f) : 0.0;
     }
     p.z(i, kD - 1) = 1.0;
     const auto c = static_cast<std::size_t>(frame.cls);

@@ -85,6 +85,8 @@ WeatherClass predict(const FloatModel& model, const FeatureVector& x);  ///< tie
 struct Confusion {
   std::array<std::array<std::size_t, kClassCount>, kClassCount> count{};
   void add(WeatherClass truth, WeatherClass predicted);
+  Confusion& operator+=(const Confusion& other);  ///< pools the counts
+  Confusion& operator-=(const Confusion& other);  ///< removes counts pooled before
   std::size_t samples(std::size_t c) const;  ///< frames whose truth is c
   double tpr(std::size_t c) const;
   double fpr(std::size_t c) const;           ///< FP / (FP + TN)
