@@ -127,6 +127,10 @@ int lidarwx_sensor_counters(const lidarwx_sensor_t* sensor, lidarwx_counters_t* 
   out->incomplete_frames = c.incomplete_frames;
   out->overlong_frames = c.overlong_frames;
   out->points_refused = c.points_refused;
+  out->timeline_resyncs = c.timeline_resyncs;
+  out->reordered_packets = c.reordered_packets;
+  out->unknown_product = c.unknown_product;
+  out->bad_position_packet = c.bad_position_packet;
   return LIDARWX_OK;
 }
 

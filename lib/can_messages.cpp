@@ -87,6 +87,8 @@ PageValues page_values(const DiagnosticCounters& c, DiagPage page) {
       return {low16(c.deadline_misses), low16(c.can_send_busy), low8(c.can_send_failed)};
     case DiagPage::scheduling:
       return {low16(c.datagram_budget_exhausted), low16(c.frames_superseded), c.model_check};
+    case DiagPage::faults:
+      return {low16(c.timeline_resyncs), low16(c.reordered_packets), c.output_faults};
   }
   return {};
 }
@@ -263,6 +265,11 @@ bool unpack_diagnostics(const CanFrame& frame, const CanOutputConfig& config, Di
       out->datagram_budget_exhausted = first;
       out->frames_superseded = second;
       out->model_check = static_cast<std::uint8_t>(third);
+      break;
+    case DiagPage::faults:
+      out->timeline_resyncs = first;
+      out->reordered_packets = second;
+      out->output_faults = static_cast<std::uint8_t>(third);
       break;
   }
   return true;

@@ -277,6 +277,9 @@ DiagnosticCounters CyclicTask::diagnostics() const {
   c.datagram_budget_exhausted = counters_.datagram_budget_exhausted;
   c.frames_superseded = counters_.frames_superseded;
   c.model_check = model_ == nullptr ? kModelCheckNoModel : static_cast<std::uint8_t>(model_check_);
+  c.timeline_resyncs = d.timeline_resyncs;
+  c.reordered_packets = d.reordered_packets;
+  c.output_faults = output_faults_;
   return c;
 }
 

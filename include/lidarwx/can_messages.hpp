@@ -19,7 +19,7 @@
 // "Not available" whenever the weather is not valid (and MOR / rain rate also outside fog /
 // rain or without their regression head).
 //
-// Diagnostics message (default 0x5A1, one page per 100 ms, pages 0..4 in turn):
+// Diagnostics message (default 0x5A1, one page per 100 ms, pages 0..5 in turn):
 //   bits 16..23 DiagPage (multiplexor); per page two 16-bit values at bits 24 and 40 and
 //   one 8-bit value at bit 56, the low bits of monotonic counters (they wrap; take
 //   differences modulo 2^16 or 2^8), see DiagPage.
@@ -85,8 +85,13 @@ enum class DiagPage : std::uint8_t {
   classification = 2,  ///< frames classified, ROI points of the last frame, saturated z
   timing = 3,          ///< deadline misses, CAN send busy, CAN send failed
   scheduling = 4,      ///< datagram budget exhausted, frames superseded, model check
+  faults = 5,          ///< timeline resyncs, reordered packets, output faults (bit mask)
 };
-inline constexpr std::uint8_t kDiagPageCount = 5;
+inline constexpr std::uint8_t kDiagPageCount = 6;
+
+/// Bits of DiagnosticCounters::output_faults: an output of the owner that is failing now.
+inline constexpr std::uint8_t kOutputFaultCan = 1U << 0;         ///< the CAN driver / socket
+inline constexpr std::uint8_t kOutputFaultLog = 1U << 1;         ///< a log or trace sink
 
 /// What the diagnostics message reports (full-width; the frame carries the low bits).
 struct DiagnosticCounters {
@@ -105,6 +110,9 @@ struct DiagnosticCounters {
   std::uint32_t datagram_budget_exhausted = 0;  ///< steps that stopped at the budget
   std::uint32_t frames_superseded = 0;  ///< pending frames replaced by a newer one unsent
   std::uint8_t model_check = 0;         ///< ModelCheck value of the loaded model
+  std::uint32_t timeline_resyncs = 0;   ///< sensor timestamp jumps that began a new timeline
+  std::uint32_t reordered_packets = 0;  ///< late packets accepted inside the reorder window
+  std::uint8_t output_faults = 0;       ///< kOutputFault* bits, as set by the owner
 };
 
 /// Packs and protects both messages; owns their alive counters and the page rotation.

@@ -118,6 +118,9 @@ class CyclicTask {
   void note_deadline_miss(std::uint32_t n = 1);
   /// The owner reports (true) or clears (false) an internal fault: state FAULT.
   void set_fault(bool fault) { tracker_.set_fault(fault); }
+  /// The owner reports which of its outputs are failing now (kOutputFault* bits): sent on
+  /// the diagnostics faults page. The task does not act on them.
+  void set_output_faults(std::uint8_t mask) { output_faults_ = mask; }
 
   bool configured() const { return configured_; }
   const WeatherStatus& status() const { return tracker_.status(); }
@@ -161,6 +164,7 @@ class CyclicTask {
 
   std::uint32_t last_roi_points_ = 0;
   std::uint8_t last_saturated_features_ = 0;
+  std::uint8_t output_faults_ = 0;
   TaskCounters counters_{};
 };
 

@@ -63,6 +63,10 @@ struct DecodeCounters {
   std::uint32_t incomplete_frames = 0;
   std::uint32_t overlong_frames = 0;
   std::uint32_t points_refused = 0;         ///< caller's point buffer was full
+  std::uint32_t timeline_resyncs = 0;       ///< sustained timestamp jumps: a new timeline begun
+  std::uint32_t reordered_packets = 0;      ///< late packets accepted inside the reorder window
+  std::uint32_t unknown_product = 0;        ///< data packets whose product byte names no sensor
+  std::uint32_t bad_position_packet = 0;    ///< 512-byte datagrams not laid out as a position packet
 };
 
 struct FrameInfo {

@@ -95,6 +95,8 @@ DIAG_PAGES = {
         ("CanSendFailed", "can_send_failed", 8)],
     4: [("DatagramBudgetExhausted", "datagram_budget_exhausted", 16),
         ("FramesSuperseded", "frames_superseded", 16), ("ModelCheck", "model_check", 8)],
+    5: [("TimelineResyncs", "timeline_resyncs", 16), ("ReorderedPackets", "reordered_packets", 16),
+        ("OutputFaults", "output_faults", 8)],
 }
 
 
@@ -151,6 +153,12 @@ def main():
         check(f.size == 8, f"{f.name}: length")
         for s in f.signals:
             check(s.is_little_endian, f"{f.name}.{s.name}: must be Intel (@1)")
+            # Tools that check ranges must accept every named raw value (NotAvailable too).
+            for raw_value in s.values:
+                phys = Decimal(int(raw_value)) * Decimal(str(s.factor)) + Decimal(str(s.offset))
+                check(Decimal(str(s.min)) <= phys <= Decimal(str(s.max)),
+                      f"{f.name}.{s.name}: named raw value {raw_value} ({phys}) outside "
+                      f"[{s.min}, {s.max}]")
 
     statuses = [v for v in vectors if v["kind"] == "status"]
     diags = [v for v in vectors if v["kind"] == "diag"]

@@ -112,6 +112,9 @@ int main() {
     c.datagram_budget_exhausted = 65536U + k;
     c.frames_superseded = k;
     c.model_check = static_cast<std::uint8_t>(k == 2 ? 255 : 8 * k);
+    c.timeline_resyncs = 65539U + 7U * k;
+    c.reordered_packets = 40U + k;
+    c.output_faults = static_cast<std::uint8_t>(k % 4U);
     for (std::uint8_t p = 0; p < kDiagPageCount; ++p) {
       CanFrame f;
       if (enc.encode_diagnostics(config, c, &f) != Status::ok) return 1;
@@ -121,11 +124,13 @@ int main() {
           "\"loss_permille\":%u,\"frames_classified\":%u,\"roi_points\":%u,"
           "\"saturated_features\":%u,\"deadline_misses\":%u,\"can_send_busy\":%u,"
           "\"can_send_failed\":%u,\"datagram_budget_exhausted\":%u,\"frames_superseded\":%u,"
-          "\"model_check\":%u},\"id\":%u,\"data\":\"",
+          "\"model_check\":%u,\"timeline_resyncs\":%u,\"reordered_packets\":%u,"
+          "\"output_faults\":%u},\"id\":%u,\"data\":\"",
           p, c.datagrams, c.missing_packets, c.malformed_datagrams, c.frames,
           c.incomplete_frames, c.loss_permille, c.frames_classified, c.roi_points,
           c.saturated_features, c.deadline_misses, c.can_send_busy, c.can_send_failed,
-          c.datagram_budget_exhausted, c.frames_superseded, c.model_check, f.id);
+          c.datagram_budget_exhausted, c.frames_superseded, c.model_check, c.timeline_resyncs,
+          c.reordered_packets, c.output_faults, f.id);
       print_hex(f);
       std::printf("\"}\n");
     }

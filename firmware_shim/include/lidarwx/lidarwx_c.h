@@ -58,7 +58,7 @@ typedef struct lidarwx_counters {
       bad_azimuth, unknown_return_mode, return_mode_mismatch, non_monotonic_azimuth,
       dual_pair_mismatch, bad_timestamp, timestamp_regressions, awaiting_detection,
       unsupported_sensor, missing_packets, frames, incomplete_frames, overlong_frames,
-      points_refused;
+      points_refused, timeline_resyncs, reordered_packets, unknown_product, bad_position_packet;
 } lidarwx_counters_t;
 
 /* Constructs the pipeline with the default configuration. May be called again to reset. */
