@@ -236,7 +236,7 @@ StepReport CyclicTask::step(MonotonicUs now, PacketSource& source, CanSink& sink
     count_up(counters_.datagrams);
     const DatagramOutcome outcome = pipeline_.process_datagram(
         datagram_.data(), size, received_us + config_.host_time_offset_us);
-    if (outcome.decoded) {
+    if (outcome.arrived) {  // also while held for reordering or confirming a new timeline
       tracker_.note_packet(received_us);
     }
     for (std::uint8_t k = 0; k < outcome.frames_completed; ++k) {
@@ -261,7 +261,7 @@ DiagnosticCounters CyclicTask::diagnostics() const {
   std::uint32_t malformed = 0;
   for (std::uint32_t v : {d.wrong_size, d.bad_block_flag, d.bad_azimuth, d.unknown_return_mode,
                           d.return_mode_mismatch, d.non_monotonic_azimuth, d.dual_pair_mismatch,
-                          d.bad_timestamp}) {
+                          d.bad_timestamp, d.bad_position_packet}) {
     add_saturating(malformed, v);
   }
   c.malformed_datagrams = malformed;

@@ -89,6 +89,7 @@ const char* to_string(PacketCheck check) {
     case PacketCheck::non_monotonic_azimuth: return "non-monotonic azimuth";
     case PacketCheck::dual_pair_mismatch: return "dual-return pair azimuths differ";
     case PacketCheck::bad_timestamp: return "timestamp >= 1 hour";
+    case PacketCheck::bad_position_packet: return "512 bytes but no position packet layout";
   }
   return "unknown check";
 }

@@ -21,11 +21,30 @@ void count_check(DecodeCounters& c, PacketCheck check) {
     case PacketCheck::non_monotonic_azimuth: count_up(c.non_monotonic_azimuth); break;
     case PacketCheck::dual_pair_mismatch: count_up(c.dual_pair_mismatch); break;
     case PacketCheck::bad_timestamp: count_up(c.bad_timestamp); break;
+    case PacketCheck::bad_position_packet: count_up(c.bad_position_packet); break;
   }
 }
 
 void add_saturating(std::uint32_t& counter, std::uint32_t amount) {
   counter = UINT32_MAX - counter < amount ? UINT32_MAX : counter + amount;
+}
+
+constexpr std::int64_t kHourUs = vlp16::kMicrosecondsPerHour;
+
+// Microseconds from stamp b to stamp a, in (-30 min, +30 min]: stamps wrap at the hour.
+std::int64_t stamp_diff_us(std::uint32_t a, std::uint32_t b) {
+  const std::int64_t d = (std::int64_t{a} - std::int64_t{b} + kHourUs) % kHourUs;
+  return d > kHourUs / 2 ? d - kHourUs : d;
+}
+
+// Order of the reorder window: timeline first (a newer timeline comes after every packet of
+// an older one, so a looped replay is never "reordered"), then the stamp.
+bool precedes(std::uint32_t timeline_a, std::uint32_t stamp_a, std::uint32_t timeline_b,
+              std::uint32_t stamp_b) {
+  if (timeline_a != timeline_b) {
+    return static_cast<std::int32_t>(timeline_a - timeline_b) < 0;
+  }
+  return stamp_diff_us(stamp_a, stamp_b) < 0;
 }
 
 }  // namespace
@@ -39,7 +58,8 @@ Status validate(const PipelineConfig& c) {
       c.max_step_cdeg > kMaxStepLimitCdeg) {
     return Status::invalid_argument;
   }
-  if (c.return_mode > vlp16::ReturnModeSetting::dual || c.dual_counting > DualCounting::distinct) {
+  if (c.return_mode > vlp16::ReturnModeSetting::dual || c.dual_counting > DualCounting::distinct ||
+      c.reorder_depth > kMaxReorderDepth) {
     return Status::invalid_argument;
   }
   return validate(c.roi);
@@ -64,8 +84,19 @@ Status SensorPipeline::configure(const PipelineConfig& config) {
   previous_rel_cdeg_ = 0;
   have_packet_ = false;
   previous_timestamp_us_ = 0;
+  decoded_timeline_ = 0;
   packet_time_us_ = 0;
   next_frame_index_ = 0;
+  have_timeline_ = false;
+  timeline_ = 0;
+  newest_us_ = 0;
+  floor_us_ = 0;
+  candidates_ = 0;
+  candidate_us_ = 0;
+  for (std::uint8_t i = 0; i < kMaxReorderDepth; ++i) {
+    held_order_[i] = i;
+  }
+  held_count_ = 0;
   completed_count_ = 0;
   return Status::ok;
 }
@@ -169,19 +200,125 @@ SensorModel SensorPipeline::resolve_sensor(std::uint8_t product_byte, std::uint3
   return detected;
 }
 
-// Returns false when the packet must be skipped (duplicate or older timestamp).
-bool SensorPipeline::account_timing(const vlp16::PacketLayout& layout) {
-  if (have_packet_) {
-    const std::uint32_t dt_us = static_cast<std::uint32_t>(
-        (std::uint64_t{layout.timestamp_us} + vlp16::kMicrosecondsPerHour -
-         previous_timestamp_us_) %
-        vlp16::kMicrosecondsPerHour);
-    if (dt_us == 0U || dt_us > vlp16::kMicrosecondsPerHour / 2U) {
-      count_up(counters_.timestamp_regressions);
-      return false;
+bool SensorPipeline::consistent_candidate(const vlp16::PacketLayout& layout) const {
+  if (candidates_ == 0U) {
+    return false;
+  }
+  const std::int64_t dt_us = stamp_diff_us(layout.timestamp_us, candidate_us_);
+  const std::int64_t limit_ns =
+      std::int64_t{kResyncMaxPeriods} * layout.groups * std::int64_t{vlp16::kBlockNs};
+  return dt_us > 0 && dt_us * 1000 <= limit_ns;
+}
+
+bool SensorPipeline::held_duplicate(std::uint32_t timestamp_us) const {
+  for (std::uint8_t i = 0; i < held_count_; ++i) {
+    const HeldPacket& h = held_[held_order_[i]];
+    if (h.timeline == timeline_ && h.layout.timestamp_us == timestamp_us) {
+      return true;
     }
+  }
+  return false;
+}
+
+SensorPipeline::Arrival SensorPipeline::place_on_timeline(const vlp16::PacketLayout& layout) {
+  const std::uint32_t t = layout.timestamp_us;
+  if (!have_timeline_) {
+    have_timeline_ = true;
+    newest_us_ = t;
+    floor_us_ = static_cast<std::uint32_t>((std::int64_t{t} + kHourUs - 1) % kHourUs);
+    candidates_ = 0;
+    return Arrival::accept;
+  }
+  const std::int64_t past_floor = stamp_diff_us(t, floor_us_);
+  const std::int64_t past_newest = stamp_diff_us(t, newest_us_);
+  if (past_floor > 0 && past_newest <= std::int64_t{kMaxForwardGapUs}) {
+    if (past_newest == 0 || held_duplicate(t)) {
+      count_up(counters_.timestamp_regressions);
+      return Arrival::duplicate;
+    }
+    if (past_newest < 0) {
+      count_up(counters_.reordered_packets);  // inside the window: put back in order
+    } else {
+      newest_us_ = t;
+    }
+    candidates_ = 0;
+    return Arrival::accept;
+  }
+  // Off the timeline: a duplicate, a stray old or far-future packet, or a new timeline.
+  if (past_floor == 0 || (candidates_ > 0U && t == candidate_us_)) {
+    count_up(counters_.timestamp_regressions);
+    return Arrival::duplicate;
+  }
+  const std::uint32_t previous_candidate_us = candidate_us_;
+  candidates_ = consistent_candidate(layout) ? static_cast<std::uint8_t>(candidates_ + 1U) : 1U;
+  candidate_us_ = t;
+  if (candidates_ < kResyncPackets) {
+    count_up(counters_.timestamp_regressions);
+    return Arrival::candidate;
+  }
+  // Sustained: begin a new timeline at this packet (its candidates stay skipped).
+  count_up(counters_.timeline_resyncs);
+  timeline_ += 1U;
+  newest_us_ = t;
+  floor_us_ = previous_candidate_us;
+  candidates_ = 0;
+  return Arrival::accept;
+}
+
+void SensorPipeline::admit(const std::uint8_t* data, const vlp16::PacketLayout& layout,
+                           std::int64_t host_time_us) {
+  const std::uint8_t depth = config_.reorder_depth;
+  if (depth == 0U) {
+    decode(data, layout, host_time_us, timeline_);
+    return;
+  }
+  if (held_count_ == depth) {
+    const HeldPacket& oldest = held_[held_order_[0]];
+    if (precedes(timeline_, layout.timestamp_us, oldest.timeline, oldest.layout.timestamp_us)) {
+      decode(data, layout, host_time_us, timeline_);  // it would be released at once
+      return;
+    }
+    release_oldest_held();
+  }
+  const std::uint8_t slot = held_order_[held_count_];
+  HeldPacket& h = held_[slot];
+  for (std::size_t i = 0; i < vlp16::kDataPacketSize; ++i) {
+    h.bytes[i] = data[i];
+  }
+  h.layout = layout;
+  h.host_time_us = host_time_us;
+  h.timeline = timeline_;
+  std::uint8_t pos = held_count_;
+  while (pos > 0U) {
+    const HeldPacket& before = held_[held_order_[pos - 1U]];
+    if (!precedes(h.timeline, layout.timestamp_us, before.timeline, before.layout.timestamp_us)) {
+      break;
+    }
+    held_order_[pos] = held_order_[pos - 1U];
+    --pos;
+  }
+  held_order_[pos] = slot;
+  held_count_ = static_cast<std::uint8_t>(held_count_ + 1U);
+}
+
+void SensorPipeline::release_oldest_held() {
+  const std::uint8_t slot = held_order_[0];
+  for (std::uint8_t i = 1; i < held_count_; ++i) {
+    held_order_[i - 1U] = held_order_[i];
+  }
+  held_count_ = static_cast<std::uint8_t>(held_count_ - 1U);
+  held_order_[held_count_] = slot;  // free again once decoded
+  const HeldPacket& h = held_[slot];
+  decode(h.bytes.data(), h.layout, h.host_time_us, h.timeline);
+}
+
+void SensorPipeline::count_missing(const vlp16::PacketLayout& layout) {
+  if (have_packet_) {
+    const std::int64_t dt_us = stamp_diff_us(layout.timestamp_us, previous_timestamp_us_);
     const std::uint64_t expected_ns = std::uint64_t{layout.groups} * vlp16::kBlockNs;
-    const std::uint64_t periods = (std::uint64_t{dt_us} * 1000U + expected_ns / 2U) / expected_ns;
+    const std::uint64_t periods =
+        dt_us > 0 ? (static_cast<std::uint64_t>(dt_us) * 1000U + expected_ns / 2U) / expected_ns
+                  : 0U;
     if (periods > 1U) {
       const std::uint64_t missing = periods - 1U;
       const std::uint32_t m = missing > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(missing);
@@ -193,7 +330,6 @@ bool SensorPipeline::account_timing(const vlp16::PacketLayout& layout) {
   }
   have_packet_ = true;
   previous_timestamp_us_ = layout.timestamp_us;
-  return true;
 }
 
 DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::size_t size,
@@ -202,12 +338,18 @@ DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::
   DatagramOutcome outcome{};
   count_up(counters_.datagrams);
   completed_count_ = 0;
+  decoded_now_ = false;
   points_ = points;
   points_at_call_start_ = points != nullptr ? static_cast<std::uint32_t>(points->size()) : 0U;
   first_point_of_next_frame_ = 0;
 
   if (data != nullptr && size == vlp16::kPositionPacketSize) {
-    count_up(counters_.position_packets);
+    outcome.check = vlp16::check_position_packet(data, size);
+    if (outcome.check == PacketCheck::ok) {
+      count_up(counters_.position_packets);
+    } else {
+      count_check(counters_, outcome.check);
+    }
     return outcome;
   }
   vlp16::PacketLayout layout{};
@@ -217,8 +359,11 @@ DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::
     count_check(counters_, outcome.check);
     return outcome;
   }
-  const SensorModel sensor = resolve_sensor(data[vlp16::kProductOffset], layout.timestamp_us,
-                                            layout.groups);
+  const std::uint8_t product = data[vlp16::kProductOffset];
+  if (!vlp16::is_known_product(product)) {
+    count_up(counters_.unknown_product);
+  }
+  const SensorModel sensor = resolve_sensor(product, layout.timestamp_us, layout.groups);
   if (sensor == SensorModel::unknown) {
     count_up(counters_.awaiting_detection);
     return outcome;
@@ -227,9 +372,38 @@ DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::
     count_up(counters_.unsupported_sensor);
     return outcome;
   }
-  if (!account_timing(layout)) {
+  const Arrival arrival = place_on_timeline(layout);
+  outcome.arrived = arrival != Arrival::duplicate;
+  if (arrival != Arrival::accept) {
     return outcome;
   }
+  count_up(counters_.data_packets);
+  admit(data, layout, host_time_us);
+  outcome.decoded = decoded_now_;
+  outcome.frames_completed = completed_count_;
+  const std::uint32_t appended =
+      points != nullptr ? static_cast<std::uint32_t>(points->size()) - points_at_call_start_ : 0U;
+  outcome.first_point_of_next_frame = completed_count_ > 0U ? first_point_of_next_frame_ : appended;
+  return outcome;
+}
+
+void SensorPipeline::decode(const std::uint8_t* data, const vlp16::PacketLayout& layout,
+                            std::int64_t host_time_us, std::uint32_t timeline) {
+  if (timeline != decoded_timeline_) {
+    // A new timeline: the open frame ends here, and neither its azimuths nor its stamps
+    // say anything about the next packet.
+    if (frame_open_) {
+      finish_frame(false);
+    }
+    have_sequence_ = false;
+    have_packet_ = false;
+    decoded_timeline_ = timeline;
+  }
+  if (timeline == timeline_) {
+    floor_us_ = layout.timestamp_us;
+  }
+  count_missing(layout);
+  decoded_now_ = true;
   packet_time_us_ = resolve_packet_time(layout.timestamp_us, host_time_us);
 
   if (frame_open_ && layout.mode != frame_.return_mode) {
@@ -248,9 +422,8 @@ DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::
     start_frame(false);
   }
   frame_.return_mode = layout.mode;
-  count_up(counters_.data_packets);
 
-  if (points != nullptr) {
+  if (points_ != nullptr) {
     PointVisitor visitor{*this};
     vlp16::walk_returns(data, layout, visitor);
   } else if (layout.mode == ReturnMode::dual) {
@@ -258,12 +431,6 @@ DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::
   } else {
     accumulate_groups<false>(data, layout);
   }
-  outcome.decoded = true;
-  outcome.frames_completed = completed_count_;
-  const std::uint32_t appended =
-      points != nullptr ? static_cast<std::uint32_t>(points->size()) - points_at_call_start_ : 0U;
-  outcome.first_point_of_next_frame = completed_count_ > 0U ? first_point_of_next_frame_ : appended;
-  return outcome;
 }
 
 void SensorPipeline::on_group(std::uint16_t azimuth_cdeg) {
@@ -333,11 +500,21 @@ void SensorPipeline::finish_frame(bool ended_at_cut) {
 std::uint8_t SensorPipeline::flush() {
   completed_count_ = 0;
   points_ = nullptr;
-  if (frame_open_) {
-    finish_frame(false);
+  // Held packets first, in order, until one completes a frame (at most 2 per call).
+  while (held_count_ > 0U && completed_count_ == 0U) {
+    release_oldest_held();
   }
-  have_sequence_ = false;
-  have_packet_ = false;
+  if (held_count_ == 0U) {
+    if (frame_open_ && completed_count_ < completed_.size()) {
+      finish_frame(false);
+    }
+    if (!frame_open_) {
+      have_sequence_ = false;
+      have_packet_ = false;
+      have_timeline_ = false;
+      candidates_ = 0;
+    }
+  }
   return completed_count_;
 }
 

@@ -15,6 +15,18 @@ bool mode_from_setting(ReturnModeSetting setting, ReturnMode* mode) {
 
 }  // namespace
 
+PacketCheck check_position_packet(const std::uint8_t* payload, std::size_t size) {
+  if (payload == nullptr || size != kPositionPacketSize) {
+    return PacketCheck::wrong_size;
+  }
+  const std::uint8_t nmea = payload[kPositionNmeaOffset];
+  if (read_u32(payload + kPositionTimestampOffset) >= kMicrosecondsPerHour ||
+      payload[kPositionPpsOffset] > kPositionPpsMax || (nmea != 0U && nmea != '$')) {
+    return PacketCheck::bad_position_packet;
+  }
+  return PacketCheck::ok;
+}
+
 PacketCheck check_data_packet(const std::uint8_t* payload, std::size_t size,
                               ReturnModeSetting setting, std::uint16_t max_step_cdeg,
                               PacketLayout* layout) {

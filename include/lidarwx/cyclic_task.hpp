@@ -46,8 +46,19 @@ inline constexpr std::uint16_t kMaxDatagramsPerStepLimit = 1024;
 /// DiagnosticCounters::model_check when no model is loaded (other values: ModelCheck).
 inline constexpr std::uint8_t kModelCheckNoModel = 255;
 
+/// Reorder window of the device task: a packet up to two slots late is decoded in order,
+/// at 2.7 ms of latency (600 rpm single-return). PipelineConfig's own default is 0.
+inline constexpr std::uint8_t kDeviceReorderDepth = 2;
+
+/// PipelineConfig{} with the device task's reorder window.
+constexpr PipelineConfig device_pipeline_config() {
+  PipelineConfig config{};
+  config.reorder_depth = kDeviceReorderDepth;
+  return config;
+}
+
 struct CyclicTaskConfig {
-  PipelineConfig pipeline{};
+  PipelineConfig pipeline = device_pipeline_config();
   StatusTrackerConfig tracker{};
   CanOutputConfig can{};
   /// Datagrams taken from the source per step, 1..kMaxDatagramsPerStepLimit. Size it for

@@ -2,7 +2,14 @@
 // kFeatureCount features of its ROI returns) per revolution out. Points are never stored: the ROI
 // accumulator keeps integer moments only.
 //
-// Memory: sizeof(SensorPipeline) (3120 bytes on x86-64, see docs/performance.md), no heap.
+// Timing (docs/frame-assembly.md): packets are put on a timeline by their sensor stamps.
+// A duplicate or a stray old packet is skipped; a sustained jump (a sensor reboot, a time
+// resync, a looped replay) begins a new timeline after kResyncPackets consistent packets;
+// with a reorder window (PipelineConfig::reorder_depth > 0) a packet that comes a few slots
+// late is put back in firing order before it is decoded.
+//
+// Memory: sizeof(SensorPipeline) (8,560 bytes on x86-64, 5,440 of them the reorder window;
+// see docs/performance.md), no heap.
 // Time per datagram: O(384) returns, bounded; no clock reads, no blocking.
 #pragma once
 
@@ -24,6 +31,15 @@ namespace lidarwx {
 
 /// Upper bound of PipelineConfig::max_packets_per_frame; sizes the accumulator proof.
 inline constexpr std::uint32_t kMaxPacketsPerFrameLimit = 1024;
+/// Compile-time capacity of the reorder window: PipelineConfig::reorder_depth <= this.
+inline constexpr std::uint8_t kMaxReorderDepth = 4;
+/// Consecutive packets off the timeline, consistent with each other, that begin a new one.
+inline constexpr std::uint8_t kResyncPackets = 3;
+/// Consistent: each at most this many packet periods after the one before.
+inline constexpr std::uint32_t kResyncMaxPeriods = 4;
+/// Largest forward stamp gap still counted as lost packets (10 s, ~7,500 packets at 600
+/// rpm); a longer jump forward is off the timeline, like any jump back.
+inline constexpr std::uint32_t kMaxForwardGapUs = 10000000;
 
 struct PipelineConfig {
   SensorModel sensor = SensorModel::unknown;  ///< unknown = auto-detect (a help only)
@@ -37,6 +53,13 @@ struct PipelineConfig {
   std::uint16_t max_packets_per_frame = 512;
   /// Largest plausible azimuth step between consecutive blocks (1200 rpm: ~80 cdeg).
   std::uint16_t max_step_cdeg = 200;
+  /// Reorder window in packets, 0..kMaxReorderDepth (0 = off, in-order decoding at once).
+  /// Each packet is held until `reorder_depth` newer ones have come, so one that arrives
+  /// up to that many slots late is decoded in firing order. Latency: reorder_depth packet
+  /// periods (1.33 ms each at 600 rpm single-return, 0.66 ms dual). 0 by default so that
+  /// offline tools emit every frame from the same call as before; the device task
+  /// (CyclicTaskConfig) uses kDeviceReorderDepth.
+  std::uint8_t reorder_depth = 0;
 };
 
 /// invalid_argument with the reason left to the caller's documentation of each field.
@@ -45,8 +68,10 @@ Status validate(const PipelineConfig& config);
 /// Data-fault counters: monotonic, saturating at UINT32_MAX.
 struct DecodeCounters {
   std::uint32_t datagrams = 0;          ///< every call of process_datagram()
-  std::uint32_t data_packets = 0;       ///< decoded into the current frame
+  std::uint32_t data_packets = 0;
   std::uint32_t position_packets = 0;   ///< 512-byte telemetry datagrams, ignored
+  /// Accepted onto the timeline: decoded at once, or held in the reorder window and decoded
+  /// in order by a later call or flush().
   std::uint32_t wrong_size = 0;
   std::uint32_t bad_block_flag = 0;
   std::uint32_t bad_azimuth = 0;
@@ -55,18 +80,23 @@ struct DecodeCounters {
   std::uint32_t non_monotonic_azimuth = 0;
   std::uint32_t dual_pair_mismatch = 0;
   std::uint32_t bad_timestamp = 0;
-  std::uint32_t timestamp_regressions = 0;  ///< duplicate or older packet, skipped
+  /// Skipped off the timeline: a duplicate, a packet older than the last decoded one or
+  /// beyond kMaxForwardGapUs, including the first kResyncPackets - 1 of a new timeline.
+  std::uint32_t timestamp_regressions = 0;
   std::uint32_t awaiting_detection = 0;     ///< skipped while the sensor model is undecided
   std::uint32_t unsupported_sensor = 0;     ///< skipped: detected or stamped as non-VLP-16
-  std::uint32_t missing_packets = 0;        ///< inferred from timestamp gaps
+  std::uint32_t missing_packets = 0;        ///< inferred from timestamp gaps on a timeline
   std::uint32_t frames = 0;
   std::uint32_t incomplete_frames = 0;
   std::uint32_t overlong_frames = 0;
   std::uint32_t points_refused = 0;         ///< caller's point buffer was full
   std::uint32_t timeline_resyncs = 0;       ///< sustained timestamp jumps: a new timeline begun
   std::uint32_t reordered_packets = 0;      ///< late packets accepted inside the reorder window
-  std::uint32_t unknown_product = 0;        ///< data packets whose product byte names no sensor
-  std::uint32_t bad_position_packet = 0;    ///< 512-byte datagrams not laid out as a position packet
+  /// Data packets whose product byte (offset 1205) names no sensor (e.g. 0x00, 0xFF):
+  /// still decoded as the configured sensor, or as the one their packet timing shows.
+  std::uint32_t unknown_product = 0;
+  /// 512-byte datagrams not laid out as a position packet: malformed, skipped.
+  std::uint32_t bad_position_packet = 0;
 };
 
 struct FrameInfo {
@@ -94,7 +124,12 @@ struct FrameResult {
 /// What one datagram did.
 struct DatagramOutcome {
   vlp16::PacketCheck check = vlp16::PacketCheck::ok;  ///< ok also for position packets
-  bool decoded = false;             ///< its returns went into a frame
+  /// A data packet the sensor sent now: on the timeline (decoded or held) or counted
+  /// towards a new one. False for duplicates and for anything not a usable data packet.
+  bool arrived = false;
+  /// A packet's returns went into a frame: this datagram's, or with a reorder window the
+  /// held packet it released (points, if given, are that packet's).
+  bool decoded = false;
   std::uint8_t frames_completed = 0;  ///< 0..2; read them with completed_frame(i)
   /// With a point buffer: index of its first point that belongs to the frame after the
   /// last completed one (equal to the number of points appended if none does).
@@ -119,8 +154,10 @@ class SensorPipeline {
                                    std::int64_t host_time_us,
                                    PointBufferBase* points = nullptr);
 
-  /// Closes the current (partial) frame, e.g. at the end of a recording.
-  /// Returns 1 if a frame was emitted (read it with completed_frame(0)), else 0.
+  /// End of stream: decodes the packets held in the reorder window, then closes the open
+  /// (partial) frame and forgets the timeline. Returns the frames it completed, 0..2 (read
+  /// them with completed_frame(i)); call it until it returns 0. Without a reorder window
+  /// the first call returns 0 or 1 and the second 0.
   std::uint8_t flush();
 
   /// Frame i (0 or 1) completed by the last process_datagram() or flush() call.
@@ -147,7 +184,26 @@ class SensorPipeline {
   void finish_frame(bool ended_at_cut);
   SensorModel resolve_sensor(std::uint8_t product_byte, std::uint32_t timestamp_us,
                              std::uint32_t groups);
-  bool account_timing(const vlp16::PacketLayout& layout);
+  enum class Arrival : std::uint8_t { accept, candidate, duplicate };
+  /// Puts a checked packet on the timeline, or counts it off it (may begin a new timeline).
+  Arrival place_on_timeline(const vlp16::PacketLayout& layout);
+  bool consistent_candidate(const vlp16::PacketLayout& layout) const;
+  bool held_duplicate(std::uint32_t timestamp_us) const;
+  /// Decodes now (no window) or holds the packet, releasing the oldest when the window is full.
+  void admit(const std::uint8_t* data, const vlp16::PacketLayout& layout,
+             std::int64_t host_time_us);
+  void release_oldest_held();
+  void decode(const std::uint8_t* data, const vlp16::PacketLayout& layout,
+              std::int64_t host_time_us, std::uint32_t timeline);
+  void count_missing(const vlp16::PacketLayout& layout);
+
+  /// A packet held in the reorder window, with what decoding it needs.
+  struct HeldPacket {
+    std::array<std::uint8_t, vlp16::kDataPacketSize> bytes;
+    vlp16::PacketLayout layout;
+    std::int64_t host_time_us;
+    std::uint32_t timeline;
+  };
 
   PipelineConfig config_{};
   const LaserGeometry* geometry_ = &kVlp16Geometry;
@@ -163,10 +219,26 @@ class SensorPipeline {
   bool frame_open_ = false;
   bool have_sequence_ = false;
   std::uint32_t previous_rel_cdeg_ = 0;  ///< azimuth of the last group relative to the cut
-  bool have_packet_ = false;
-  std::uint32_t previous_timestamp_us_ = 0;
+  bool have_packet_ = false;               ///< previous_timestamp_us_ is set (decode side)
+  std::uint32_t previous_timestamp_us_ = 0;  ///< last decoded packet
+  std::uint32_t decoded_timeline_ = 0;       ///< timeline of the last decoded packet
   std::int64_t packet_time_us_ = 0;
   std::uint32_t next_frame_index_ = 0;
+
+  // Timeline of arriving packets. Stamps in (floor_us_, newest_us_ + kMaxForwardGapUs]
+  // are on it; anything else is off it and may be the start of a new one.
+  bool have_timeline_ = false;
+  std::uint32_t timeline_ = 0;        ///< incremented at each resync; orders the window
+  std::uint32_t newest_us_ = 0;       ///< newest stamp accepted on the timeline
+  std::uint32_t floor_us_ = 0;        ///< newest stamp decoded (or skipped) on it
+  std::uint8_t candidates_ = 0;       ///< consecutive consistent packets off the timeline
+  std::uint32_t candidate_us_ = 0;    ///< stamp of the last of them
+
+  // Reorder window: held_order_[0..held_count_) index held_, oldest (timeline, stamp) first.
+  std::array<HeldPacket, kMaxReorderDepth> held_{};
+  std::array<std::uint8_t, kMaxReorderDepth> held_order_{};
+  std::uint8_t held_count_ = 0;
+  bool decoded_now_ = false;  ///< a packet was decoded in this call
 
   // Output of the current call.
   std::array<FrameResult, 2> completed_{};

@@ -27,6 +27,7 @@ enum class PacketCheck : std::uint8_t {
   non_monotonic_azimuth,  ///< a block-to-block step that is negative or above the limit
   dual_pair_mismatch,     ///< dual mode: the two blocks of a pair disagree on azimuth
   bad_timestamp,          ///< top-of-hour microseconds >= 3.6e9
+  bad_position_packet,    ///< 512 bytes, but not laid out as a position packet
 };
 
 const char* to_string(PacketCheck check);
@@ -48,6 +49,13 @@ struct PacketLayout {
   /// Azimuth step to the next distinct azimuth (the last group reuses the previous step).
   std::uint16_t step[kBlocksPerPacket];
 };
+
+/// Checks a 512-byte datagram that claims to be a position (telemetry) packet, cheaply:
+/// its timestamp (offset 198) below one hour, its PPS status byte (202) 0..3, and its NMEA
+/// field (206) either empty (NUL: no GPS attached) or starting with '$'. Other offsets are
+/// reserved or firmware-dependent and not checked (docs/frame-assembly.md).
+/// Time: O(1). Returns ok or bad_position_packet (wrong_size for another size or null).
+PacketCheck check_position_packet(const std::uint8_t* payload, std::size_t size);
 
 /// Checks a datagram that claims to be a data packet.
 /// Time: O(blocks). Memory: writes *layout only.

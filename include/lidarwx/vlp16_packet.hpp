@@ -42,6 +42,25 @@ enum class ProductId : std::uint8_t {
   vlp32c = 0x28,
 };
 
+/// Position packet (payload offsets, docs/protocol-facts.md section 1.6).
+inline constexpr std::size_t kPositionTimestampOffset = 198;
+inline constexpr std::size_t kPositionPpsOffset = 202;
+inline constexpr std::size_t kPositionNmeaOffset = 206;
+inline constexpr std::uint8_t kPositionPpsMax = 3;  ///< 0 none, 1 synchronizing, 2 locked, 3 error
+
+/// True for a product byte that names one of the sensors of ProductId (0x00 and 0xFF,
+/// for example, name none: old firmware leaves the byte unset).
+constexpr bool is_known_product(std::uint8_t byte) {
+  switch (static_cast<ProductId>(byte)) {
+    case ProductId::hdl32e:
+    case ProductId::vlp16:
+    case ProductId::vlp32ab:
+    case ProductId::puck_hires:
+    case ProductId::vlp32c: return true;
+  }
+  return false;
+}
+
 /// "strongest", "last" or "dual". Never null.
 const char* to_string(ReturnMode mode);
 

@@ -25,7 +25,7 @@ extern "C" {
 
 /* Bytes reserved for the C++ pipeline. Fixed so that C code can allocate the object
  * statically; lidarwx_c.cpp fails to compile if the pipeline outgrows it. */
-#define LIDARWX_SENSOR_STORAGE_SIZE 4096
+#define LIDARWX_SENSOR_STORAGE_SIZE 12288
 
 /* Opaque: touch only through the functions below. The union gives 8-byte alignment
  * without C11 _Alignas. */
