@@ -45,6 +45,7 @@ lidarwx_test(lidarwx_unit_tests
   test_decoder.cpp
   test_encoder.cpp
   test_frame_assembly.cpp
+  test_timeline_resync.cpp
   test_sensor_detection.cpp
   test_time_resolution.cpp
   test_features.cpp

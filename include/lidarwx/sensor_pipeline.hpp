@@ -8,7 +8,7 @@
 // with a reorder window (PipelineConfig::reorder_depth > 0) a packet that comes a few slots
 // late is put back in firing order before it is decoded.
 //
-// Memory: sizeof(SensorPipeline) (8,560 bytes on x86-64, 5,440 of them the reorder window;
+// Memory: sizeof(SensorPipeline) (8,296 bytes on x86-64, 5,176 of them for the reorder window;
 // see docs/performance.md), no heap.
 // Time per datagram: O(384) returns, bounded; no clock reads, no blocking.
 #pragma once

@@ -32,6 +32,15 @@ void feed(SensorPipeline& pipeline, const std::uint8_t* data, std::size_t size,
   }
 }
 
+// End of stream: flush() until it has nothing left (held packets first, then the open frame).
+void drain(SensorPipeline& pipeline, RunOutput& out) {
+  for (std::uint8_t n = pipeline.flush(); n > 0U; n = pipeline.flush()) {
+    for (std::uint8_t i = 0; i < n; ++i) {
+      out.frames.push_back(pipeline.completed_frame(i));
+    }
+  }
+}
+
 }  // namespace
 
 RunOutput run_packets(SensorPipeline& pipeline, const std::vector<Packet>& packets,
@@ -40,8 +49,8 @@ RunOutput run_packets(SensorPipeline& pipeline, const std::vector<Packet>& packe
   for (const Packet& p : packets) {
     feed(pipeline, p.data(), p.size(), kNoHostTime, collect_points, out);
   }
-  if (flush && pipeline.flush() == 1) {
-    out.frames.push_back(pipeline.completed_frame(0));
+  if (flush) {
+    drain(pipeline, out);
   }
   return out;
 }
@@ -79,9 +88,7 @@ RunOutput run_recording(SensorPipeline& pipeline, const std::string& name, bool 
   for (const host::RecordedDatagram& d : datagrams) {
     feed(pipeline, d.bytes.data(), d.bytes.size(), d.host_time_us, collect_points, out);
   }
-  if (pipeline.flush() == 1) {
-    out.frames.push_back(pipeline.completed_frame(0));
-  }
+  drain(pipeline, out);
   return out;
 }
 

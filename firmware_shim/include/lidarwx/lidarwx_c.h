@@ -25,7 +25,7 @@ extern "C" {
 
 /* Bytes reserved for the C++ pipeline. Fixed so that C code can allocate the object
  * statically; lidarwx_c.cpp fails to compile if the pipeline outgrows it. */
-#define LIDARWX_SENSOR_STORAGE_SIZE 12288
+#define LIDARWX_SENSOR_STORAGE_SIZE 9216
 
 /* Opaque: touch only through the functions below. The union gives 8-byte alignment
  * without C11 _Alignas. */
@@ -69,7 +69,9 @@ int lidarwx_sensor_init(lidarwx_sensor_t* sensor);
 unsigned lidarwx_sensor_feed(lidarwx_sensor_t* sensor, const uint8_t* data, size_t size,
                              int64_t host_time_us);
 
-/* Closes the current partial frame (end of stream). Returns 0 or 1 frames completed. */
+/* End of stream: decodes packets held in the reorder window (none with the default
+ * configuration), then closes the current partial frame. Returns the frames completed
+ * (0..2); call it until it returns 0. */
 unsigned lidarwx_sensor_flush(lidarwx_sensor_t* sensor);
 
 /* Copies completed frame i (i < value returned by the last feed or flush). */
