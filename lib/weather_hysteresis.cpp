@@ -23,10 +23,17 @@ std::uint8_t hysteresis_threshold(const HysteresisConfig& config, WeatherClass f
   return config.switch_frames;
 }
 
-void WeatherHysteresis::reset(const HysteresisConfig& config, WeatherClass initial) {
+void WeatherHysteresis::reset(const HysteresisConfig& config) {
   config_ = config;
-  reported_ = initial;
+  has_class_ = false;
+  reported_ = WeatherClass::clear;
   counters_.fill(0U);
+}
+
+void WeatherHysteresis::reset(const HysteresisConfig& config, WeatherClass initial) {
+  reset(config);
+  has_class_ = true;
+  reported_ = initial;
 }
 
 void WeatherHysteresis::decay_all_except(std::size_t keep) {
@@ -39,7 +46,8 @@ void WeatherHysteresis::decay_all_except(std::size_t keep) {
 
 bool WeatherHysteresis::add_frame(WeatherClass cls, std::uint16_t confidence_q16) {
   const auto k = static_cast<std::size_t>(cls);
-  if (k >= kClassCount || confidence_q16 < config_.min_confidence_q16 || cls == reported_) {
+  if (k >= kClassCount || confidence_q16 < config_.min_confidence_q16 ||
+      (has_class_ && cls == reported_)) {
     decay_all_except(kClassCount);
     return false;
   }
@@ -47,9 +55,12 @@ bool WeatherHysteresis::add_frame(WeatherClass cls, std::uint16_t confidence_q16
   if (counters_[k] < UINT8_MAX) {
     counters_[k] = static_cast<std::uint8_t>(counters_[k] + 1U);
   }
-  if (counters_[k] < hysteresis_threshold(config_, reported_, cls)) {
+  const std::uint8_t threshold =
+      has_class_ ? hysteresis_threshold(config_, reported_, cls) : config_.enter_frames;
+  if (counters_[k] < threshold) {
     return false;
   }
+  has_class_ = true;
   reported_ = cls;
   counters_.fill(0U);
   return true;

@@ -27,7 +27,7 @@ Status validate(const StatusTrackerConfig& config) {
       config.quality_window_frames > kMaxQualityWindowFrames ||
       config.degraded_incomplete_frames == 0U ||
       config.degraded_incomplete_frames > config.quality_window_frames ||
-      config.degraded_loss_permille > 999U) {
+      config.degraded_loss_permille > 999U || config.evidence_max_loss_permille > 999U) {
     return Status::invalid_argument;
   }
   return Status::ok;
@@ -45,7 +45,7 @@ Status StatusTracker::configure(const StatusTrackerConfig& config) {
   model_available_ = model_available;
   regression_heads_ = heads;
   fault_ = fault;
-  hysteresis_.reset(config.hysteresis, WeatherClass::clear);
+  hysteresis_.reset(config.hysteresis);  // no class until enter_frames frames agree
   refresh_state();
   return Status::ok;
 }
@@ -71,14 +71,14 @@ void StatusTracker::note_packet(MonotonicUs receive_time_us) {
 }
 
 void StatusTracker::note_frame(const FrameInfo& info, const WeatherDecision* decision) {
+  if (recovering_ && skip_spanning_frame_) {
+    skip_spanning_frame_ = false;
+    if (!info.complete) {
+      return;  // begun before the outage (or the stream's first, partial revolution)
+    }
+  }
   if (info.index == 0U && !info.begun_at_cut) {
     return;  // the partial revolution every stream starts with says nothing about quality
-  }
-  if (recovering_) {
-    if (!info.complete) {
-      return;  // frames spanning the outage
-    }
-    recovering_ = false;
   }
   WindowEntry& entry = window_[window_next_];
   entry.packets = saturate16(info.packets);
@@ -89,7 +89,11 @@ void StatusTracker::note_frame(const FrameInfo& info, const WeatherDecision* dec
     window_used_ = static_cast<std::uint8_t>(window_used_ + 1U);
   }
   refresh_window_summary();
-  if (info.complete && decision != nullptr) {
+  const bool evidence = is_evidence(info);
+  if (recovering_ && (evidence || window_degraded())) {
+    recovering_ = false;  // packets are back: the window now says VALID or DEGRADED_INPUT
+  }
+  if (evidence && decision != nullptr) {
     add_evidence(*decision);
   }
   refresh_state();
@@ -106,6 +110,7 @@ void StatusTracker::update(MonotonicUs now) {
   timed_out_ = now - last_packet_us_ >= config_.sensor_timeout_us;
   if (timed_out_) {
     recovering_ = true;
+    skip_spanning_frame_ = true;
     window_used_ = 0;
     window_next_ = 0;
     refresh_window_summary();
@@ -114,12 +119,36 @@ void StatusTracker::update(MonotonicUs now) {
   refresh_weather_fields();
 }
 
+bool StatusTracker::is_evidence(const FrameInfo& info) const {
+  if (info.complete) {
+    return true;
+  }
+  if (!info.begun_at_cut || !info.ended_at_cut || info.overlong) {
+    return false;  // not one whole revolution
+  }
+  // Both ratios in permille of the frame; 64-bit: no overflow for any counter value.
+  const std::uint64_t bound = config_.evidence_max_loss_permille;
+  const std::uint64_t total = std::uint64_t{info.packets} + info.missing_packets;
+  const std::uint32_t covered =
+      info.coverage_cdeg > kFullTurnCdeg ? kFullTurnCdeg : info.coverage_cdeg;
+  const std::uint64_t uncovered = kFullTurnCdeg - covered;
+  return total > 0U && std::uint64_t{info.missing_packets} * 1000U <= bound * total &&
+         uncovered * 1000U <= bound * kFullTurnCdeg;
+}
+
+bool StatusTracker::window_degraded() const {
+  return status_.incomplete_in_window >= config_.degraded_incomplete_frames ||
+         status_.loss_permille > config_.degraded_loss_permille;
+}
+
 void StatusTracker::add_evidence(const WeatherDecision& decision) {
-  have_evidence_ = true;
   if (status_.evidence_frames != UINT32_MAX) {
     status_.evidence_frames += 1U;
   }
   const bool changed = hysteresis_.add_frame(decision.cls, decision.confidence_q16);
+  if (!hysteresis_.has_class()) {
+    return;  // nothing is reported yet, so nothing to smooth
+  }
   const WeatherClass reported = hysteresis_.reported();
   if (changed) {
     confidence_.reset();
@@ -181,14 +210,14 @@ void StatusTracker::refresh_state() {
     state = SystemState::model_mismatch;
   } else if (timed_out_ || recovering_) {
     state = SystemState::sensor_timeout;
-  } else if (!have_evidence_) {
-    state = SystemState::init;
-  } else if (status_.incomplete_in_window >= config_.degraded_incomplete_frames ||
-             status_.loss_permille > config_.degraded_loss_permille) {
+  } else if (window_degraded()) {
     state = SystemState::degraded_input;
+  } else if (!hysteresis_.has_class()) {
+    state = SystemState::init;
   }
   status_.state = state;
-  status_.valid = state == SystemState::valid || state == SystemState::degraded_input;
+  status_.valid = hysteresis_.has_class() &&
+                  (state == SystemState::valid || state == SystemState::degraded_input);
 }
 
 }  // namespace lidarwx

@@ -92,6 +92,19 @@ TEST(CanMessages, InvalidStatusSendsNotAvailable) {
   EXPECT_FALSE(sig.weather_valid);
 }
 
+TEST(CanMessages, DegradedInputBeforeAnyClassSendsNotAvailable) {
+  WeatherStatus s = fog_status();
+  s.state = SystemState::degraded_input;
+  s.valid = false;  // packet loss from the start: no class yet
+  const StatusSignals sig = status_signals(s);
+  EXPECT_EQ(sig.system_state, 2);
+  EXPECT_FALSE(sig.weather_valid);
+  EXPECT_EQ(sig.weather_class, kCanClassNotAvailable);
+  EXPECT_EQ(sig.confidence_half_percent, kCanConfidenceNotAvailable);
+  EXPECT_EQ(sig.mor_m, kCanMorNotAvailable);
+  EXPECT_EQ(sig.rain_rate_0p1_mm_h, kCanRainRateNotAvailable);
+}
+
 TEST(CanMessages, DiagnosticsPagesRotateAndRoundTrip) {
   CanOutputConfig config;
   config.extended_ids = true;

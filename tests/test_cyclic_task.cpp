@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <string>
 #include <vector>
 
 #include "lidarwx/cyclic_task.hpp"
+#include "lidarwx/linux/capture_reader.hpp"
 #include "support/cyclic_fakes.hpp"
+#include "support/pipeline_runner.hpp"
 
 namespace lidarwx {
 namespace {
@@ -262,6 +265,86 @@ TEST(CyclicTask, FogSceneIsReportedWithMorAfterTheEnterHysteresis) {
                             rig.config.can.status_cycle_us + kStep;
   EXPECT_LE(reported_at - fog_from, bound);
   EXPECT_GE(reported_at - fog_from, rig.config.tracker.hysteresis.enter_frames * 100000 - 50000);
+}
+
+TEST(CyclicTask, FogFromTheStartIsNeverReportedAsClear) {
+  // Issue 13, defect 3: the first two frames went out as WeatherValid 1, Valid, Clear, 0 %.
+  Rig rig;
+  rig.sensor.distance_raw = 2500;  // 5 m: fog for the model, from the first packet
+  ASSERT_EQ(rig.configure(rig.config), Status::ok);
+  rig.run_until(kStart + 2000000);
+  MonotonicUs first_valid = 0;
+  for (const SentFrame& f : rig.status_frames()) {
+    const StatusSignals s = rig.decode(f);
+    if (!s.weather_valid) {
+      EXPECT_EQ(first_valid, 0) << "valid again lost at " << f.time - kStart;
+      EXPECT_EQ(s.system_state, static_cast<int>(SystemState::init)) << f.time - kStart;
+      EXPECT_EQ(s.weather_class, kCanClassNotAvailable) << f.time - kStart;
+      continue;
+    }
+    EXPECT_EQ(s.weather_class, static_cast<int>(WeatherClass::fog)) << f.time - kStart;
+    EXPECT_EQ(s.system_state, static_cast<int>(SystemState::valid)) << f.time - kStart;
+    if (first_valid == 0) first_valid = f.time;
+  }
+  ASSERT_NE(first_valid, 0);
+  // enter_frames whole revolutions of 100 ms after the partial first one.
+  EXPECT_GE(first_valid - kStart, rig.config.tracker.hysteresis.enter_frames * 100000);
+  EXPECT_LE(first_valid - kStart,
+            (rig.config.tracker.hysteresis.enter_frames + 1) * 100000 + rig.config.can.status_cycle_us + kStep);
+}
+
+TEST(CyclicTask, TenPercentLossFromTheStartOfARecordingIsDegradedInputWithoutWeather) {
+  // Issue 13, defect 2: with every frame incomplete the status stayed INIT for the whole run.
+  std::vector<host::RecordedDatagram> recording;
+  std::string error;
+  ASSERT_TRUE(host::read_recording(test::test_data_path("einride_strongest_400pkts.bin"),
+                                   host::CaptureOptions{}, &recording, &error))
+      << error;
+  ASSERT_EQ(recording.size(), 400U);
+  std::vector<test::Packet> packets;
+  std::vector<MonotonicUs> times;
+  const std::uint32_t t0 = vlp16::packet_timestamp_us(recording.front().bytes.data());
+  for (std::size_t i = 0; i < recording.size(); ++i) {
+    if (i % 10 == 0) continue;  // every 10th packet lost, the first one included
+    ASSERT_EQ(recording[i].bytes.size(), vlp16::kDataPacketSize);
+    test::Packet p;
+    std::copy(recording[i].bytes.begin(), recording[i].bytes.end(), p.begin());
+    packets.push_back(p);
+    times.push_back(kStart + (vlp16::packet_timestamp_us(p.data()) - t0));
+  }
+  ASSERT_LT(times.back() - kStart, 1000000);  // all within 1 s: no time-out in the run
+  test::VectorSource source(&packets, &times);
+  Rig rig;
+  ASSERT_EQ(rig.configure(rig.config), Status::ok);
+  for (MonotonicUs t = kStart; t < kStart + 1000000; t += kStep) {
+    source.set_now(t);
+    rig.sink.set_now(t);
+    rig.task().step(t, source, rig.sink);
+  }
+  EXPECT_EQ(source.consumed(), packets.size());
+  EXPECT_GE(rig.task().counters().frames_classified, 4U);  // classified, but no evidence
+  EXPECT_EQ(rig.task().status().evidence_frames, 0U);
+  MonotonicUs degraded_from = 0;
+  for (const SentFrame& f : rig.status_frames()) {
+    const StatusSignals s = rig.decode(f);
+    EXPECT_FALSE(s.weather_valid) << f.time - kStart;
+    EXPECT_EQ(s.weather_class, kCanClassNotAvailable) << f.time - kStart;
+    EXPECT_EQ(s.confidence_half_percent, kCanConfidenceNotAvailable) << f.time - kStart;
+    if (s.system_state == static_cast<int>(SystemState::degraded_input) && degraded_from == 0) {
+      degraded_from = f.time;
+    }
+    if (degraded_from != 0) {
+      EXPECT_EQ(s.system_state, static_cast<int>(SystemState::degraded_input)) << f.time - kStart;
+    } else {
+      EXPECT_EQ(s.system_state, static_cast<int>(SystemState::init)) << f.time - kStart;
+    }
+  }
+  ASSERT_NE(degraded_from, 0) << "never DegradedInput";
+  EXPECT_LE(degraded_from - times.front(), 1000000);
+  // The partial first revolution is not judged: the first whole one (~200 ms) decides.
+  EXPECT_LE(degraded_from - times.front(), 250000);
+  EXPECT_EQ(rig.task().status().state, SystemState::degraded_input);
+  EXPECT_NEAR(rig.task().status().loss_permille, 100, 15);
 }
 
 TEST(CyclicTask, MissingOrUnfitModelIsReportedAsModelMismatch) {

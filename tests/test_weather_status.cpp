@@ -2,6 +2,7 @@
 // smoothing, and the system state machine of weather_status.hpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -42,7 +43,7 @@ HysteresisConfig config(int enter, int leave, int sw) {
 TEST(WeatherHysteresis, EntersAfterExactlyEnterFramesAndLeavesAfterExactlyLeaveFrames) {
   for (const HysteresisConfig cfg : {config(3, 30, 10), config(1, 5, 2), config(7, 100, 12)}) {
     WeatherHysteresis h;
-    h.reset(cfg);
+    h.reset(cfg, C);
     EXPECT_EQ(frame_of_change(h, repeat(C, 50)), 0);
     EXPECT_EQ(frame_of_change(h, repeat(F, 300)), cfg.enter_frames);
     EXPECT_EQ(h.reported(), F);
@@ -63,7 +64,7 @@ TEST(WeatherHysteresis, EntersAfterExactlyEnterFramesAndLeavesAfterExactlyLeaveF
 TEST(WeatherHysteresis, IsolatedOutliersAndShortBurstsNeverChangeTheClass) {
   const HysteresisConfig cfg = config(3, 30, 10);
   WeatherHysteresis h;
-  h.reset(cfg);
+  h.reset(cfg, C);
   std::vector<WeatherClass> alternating;
   for (int i = 0; i < 200; ++i) alternating.push_back(i % 2 == 0 ? F : C);
   EXPECT_EQ(frame_of_change(h, alternating), 0);
@@ -85,7 +86,7 @@ TEST(WeatherHysteresis, EachNonSupportingFrameDelaysTheChangeByTwoFrames) {
   const HysteresisConfig cfg = config(4, 30, 10);
   for (int k = 0; k <= 3; ++k) {
     WeatherHysteresis h;
-    h.reset(cfg);
+    h.reset(cfg, C);
     std::vector<WeatherClass> frames = {F};
     for (int i = 0; i < k; ++i) {
       frames.push_back(C);  // an outlier of the old class after the first fog frame
@@ -99,9 +100,45 @@ TEST(WeatherHysteresis, EachNonSupportingFrameDelaysTheChangeByTwoFrames) {
 TEST(WeatherHysteresis, LowConfidenceFramesAreNoEvidence) {
   const HysteresisConfig cfg = config(3, 30, 10);
   WeatherHysteresis h;
-  h.reset(cfg);
+  h.reset(cfg, C);
   EXPECT_EQ(frame_of_change(h, repeat(F, 100), static_cast<std::uint16_t>(cfg.min_confidence_q16 - 1)), 0);
   EXPECT_EQ(frame_of_change(h, repeat(F, 100), cfg.min_confidence_q16), cfg.enter_frames);
+}
+
+TEST(WeatherHysteresis, NoClassAtStartAndTheFirstClassClearIncludedNeedsEnterFrames) {
+  for (const HysteresisConfig cfg : {config(3, 30, 10), config(1, 5, 2), config(7, 100, 12)}) {
+    for (const WeatherClass first : {C, R, F}) {
+      WeatherHysteresis h;
+      h.reset(cfg);
+      EXPECT_FALSE(h.has_class());
+      for (int i = 1; i < cfg.enter_frames; ++i) {
+        EXPECT_FALSE(h.add_frame(first, kSure)) << i;
+        EXPECT_FALSE(h.has_class()) << i;
+      }
+      EXPECT_TRUE(h.add_frame(first, kSure));
+      EXPECT_TRUE(h.has_class());
+      EXPECT_EQ(h.reported(), first);
+      // From then on the ordinary thresholds apply (clear -> fog: enter_frames).
+      if (first == C) {
+        EXPECT_EQ(frame_of_change(h, repeat(F, 300)), cfg.enter_frames);
+      }
+    }
+  }
+  // Disagreeing or unsure frames from the start establish nothing.
+  const HysteresisConfig cfg = config(3, 30, 10);
+  WeatherHysteresis h;
+  h.reset(cfg);
+  for (int i = 0; i < 200; ++i) EXPECT_FALSE(h.add_frame(i % 2 == 0 ? F : C, kSure));
+  for (int i = 0; i < 200; ++i) {
+    EXPECT_FALSE(h.add_frame(F, static_cast<std::uint16_t>(cfg.min_confidence_q16 - 1)));
+  }
+  EXPECT_FALSE(h.has_class());
+  // An outlier costs two frames, as after a known class.
+  h.reset(cfg);
+  EXPECT_FALSE(h.add_frame(F, kSure));
+  EXPECT_FALSE(h.add_frame(C, kSure));
+  EXPECT_EQ(frame_of_change(h, repeat(F, 10)), cfg.enter_frames);
+  EXPECT_EQ(h.reported(), F);
 }
 
 TEST(ExponentialSmoother, StepResponseFollowsTheGeometricLaw) {
@@ -128,6 +165,8 @@ FrameInfo frame(std::uint32_t index, bool complete, std::uint32_t missing = 0) {
   f.ended_at_cut = true;
   f.packets = 75;
   f.missing_packets = missing;
+  // A lost packet leaves a gap of its 4.8 deg plus one 0.2 deg step.
+  f.coverage_cdeg = complete ? 36000U : 36000U - 500U * std::max<std::uint32_t>(missing, 1U);
   f.complete = complete;
   return f;
 }
@@ -169,23 +208,179 @@ class Tracker : public ::testing::Test {
   std::uint32_t next_index = 1;
 };
 
-TEST_F(Tracker, InitUntilTheFirstCompleteFrameThenValid) {
+TEST_F(Tracker, InitUntilEnterFramesOfEvidenceAgreeThenValid) {
   tracker.update(now);
   EXPECT_EQ(tracker.status().state, SystemState::init);
   EXPECT_FALSE(tracker.status().valid);
   FrameInfo startup = frame(0, false);
   startup.begun_at_cut = false;
   tracker.note_frame(startup, nullptr);
-  run(3, C, /*complete=*/false);
+  run(cfg.hysteresis.enter_frames - 1, C);
   EXPECT_EQ(tracker.status().state, SystemState::init);
+  EXPECT_FALSE(tracker.status().valid);
   run(1, C);
-  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);  // 3 incomplete in window
-  run(cfg.quality_window_frames, C);
   EXPECT_EQ(tracker.status().state, SystemState::valid);
   EXPECT_TRUE(tracker.status().valid);
   EXPECT_EQ(tracker.status().weather, C);
   EXPECT_EQ(tracker.status().confidence_q16, kSure);
-  EXPECT_EQ(tracker.status().evidence_frames, 1U + cfg.quality_window_frames);
+  EXPECT_EQ(tracker.status().evidence_frames, cfg.hysteresis.enter_frames);
+  // Incomplete frames then: DEGRADED_INPUT with the class held; good frames again: VALID.
+  run(cfg.degraded_incomplete_frames, C, /*complete=*/false, 5);
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);
+  EXPECT_TRUE(tracker.status().valid);
+  run(cfg.quality_window_frames, C);
+  EXPECT_EQ(tracker.status().state, SystemState::valid);
+}
+
+// Issue 13, defect 3: in fog, the first frames went out as VALID, clear, confidence 0.
+TEST_F(Tracker, FogFromTheStartHasNoWeatherUntilEnterFramesOfFog) {
+  tracker.update(now);
+  for (int i = 1; i < cfg.hysteresis.enter_frames; ++i) {
+    run(1, F, true, 0, 80);
+    EXPECT_EQ(tracker.status().state, SystemState::init) << i;
+    EXPECT_FALSE(tracker.status().valid) << i;
+    EXPECT_FALSE(tracker.status().mor_available) << i;
+  }
+  run(1, F, true, 0, 80);
+  EXPECT_EQ(tracker.status().state, SystemState::valid);
+  EXPECT_TRUE(tracker.status().valid);
+  EXPECT_EQ(tracker.status().weather, F);
+  EXPECT_EQ(tracker.status().confidence_q16, kSure);
+  EXPECT_TRUE(tracker.status().mor_available);
+  EXPECT_EQ(tracker.status().mor_m, 80);
+}
+
+TEST_F(Tracker, MixedFramesFromTheStartGiveNoWeather) {
+  for (int i = 0; i < 20; ++i) {
+    run(1, i % 2 == 0 ? F : C);
+    EXPECT_EQ(tracker.status().state, SystemState::init) << i;
+    EXPECT_FALSE(tracker.status().valid) << i;
+  }
+}
+
+// Issue 13, defect 2: with 10 % loss from the start every frame is incomplete; the state
+// stayed INIT for the whole run.
+TEST_F(Tracker, TenPercentLossFromTheStartIsDegradedInputWithinOneSecondWithoutWeather) {
+  tracker.update(now);
+  FrameInfo startup = frame(0, false, 7);
+  startup.begun_at_cut = false;
+  tracker.note_frame(startup, nullptr);
+  int degraded_at = 0;
+  for (int i = 1; i <= 30; ++i) {  // 3 s of frames; 7 or 8 of 75 packets lost
+    run(1, F, /*complete=*/false, i % 2 == 0 ? 7U : 8U, 80);
+    if (degraded_at == 0 && tracker.status().state == SystemState::degraded_input) {
+      degraded_at = i;
+    }
+    if (degraded_at != 0) {
+      EXPECT_EQ(tracker.status().state, SystemState::degraded_input) << i;
+    }
+    EXPECT_FALSE(tracker.status().valid) << i;  // no frame of evidence yet
+    EXPECT_FALSE(tracker.status().mor_available) << i;
+  }
+  EXPECT_GE(degraded_at, 1);
+  EXPECT_LE(degraded_at, 9);  // frames end 200 ms .. 1 s after the first packet
+  EXPECT_EQ(tracker.status().evidence_frames, 0U);
+  EXPECT_EQ(tracker.status().loss_permille, 60U * 1000U / 660U);  // 4 x 7 + 4 x 8 of 600 + 60
+  // The loss ends: complete frames establish the class and the window clears.
+  run(cfg.hysteresis.enter_frames, F, true, 0, 80);
+  EXPECT_TRUE(tracker.status().valid);
+  EXPECT_EQ(tracker.status().weather, F);
+  run(cfg.quality_window_frames, F, true, 0, 80);
+  EXPECT_EQ(tracker.status().state, SystemState::valid);
+}
+
+// Issue 13, defect 2: after an outage with lossy packets the state stayed SENSOR_TIMEOUT.
+TEST_F(Tracker, LossyResumeAfterAnOutageIsDegradedInputWithTheClassHeld) {
+  run(10, F, true, 0, 80);
+  ASSERT_EQ(tracker.status().weather, F);
+  tracker.update(now + cfg.sensor_timeout_us);
+  ASSERT_EQ(tracker.status().state, SystemState::sensor_timeout);
+  now += 2 * cfg.sensor_timeout_us;
+  run(1, F, false, 400, 80);  // spans the outage: ignored
+  EXPECT_EQ(tracker.status().state, SystemState::sensor_timeout);
+  run(1, F, false, 8, 80);    // 10 % loss: above degraded_loss_permille at once
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);
+  EXPECT_TRUE(tracker.status().valid);
+  EXPECT_EQ(tracker.status().weather, F);
+  EXPECT_EQ(tracker.status().loss_permille, 8U * 1000U / 83U);  // the outage frame is not in it
+  run(20, F, false, 8, 80);
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);
+}
+
+TEST_F(Tracker, SlightlyLossyResumeLeavesTheTimeoutAtTheSecondIncompleteFrame) {
+  run(10, C);
+  tracker.update(now + cfg.sensor_timeout_us);
+  now += 2 * cfg.sensor_timeout_us;
+  run(1, C, false, 400);  // spans the outage
+  run(1, C, false, 2);    // 26 permille: neither evidence nor degraded on its own
+  EXPECT_EQ(tracker.status().state, SystemState::sensor_timeout);
+  run(1, C, false, 2);    // 2 incomplete frames in the window
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);
+  EXPECT_TRUE(tracker.status().valid);
+}
+
+TEST_F(Tracker, TimeoutBeforeAnyPacketThenLossyStartIsDegradedInput) {
+  tracker.update(now);
+  tracker.update(now + cfg.sensor_timeout_us);
+  ASSERT_EQ(tracker.status().state, SystemState::sensor_timeout);
+  now += cfg.sensor_timeout_us;
+  FrameInfo startup = frame(0, false, 7);
+  startup.begun_at_cut = false;
+  tracker.note_packet(now);
+  tracker.note_frame(startup, nullptr);  // the stream's partial first revolution
+  run(1, C, false, 8);  // the first whole revolution counts: 10 % loss
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);
+  EXPECT_FALSE(tracker.status().valid);
+}
+
+TEST_F(Tracker, WholeRevolutionsWithinTheEvidenceBoundAreEvidence) {
+  // Default bound 20 permille: one packet of 76 lost (13 permille, 5 of 360 deg) is
+  // evidence; two (26 permille) are not.
+  run(cfg.hysteresis.enter_frames * 4, F, false, 2, 80);
+  EXPECT_FALSE(tracker.status().valid);
+  EXPECT_EQ(tracker.status().evidence_frames, 0U);
+  run(cfg.hysteresis.enter_frames, F, false, 1, 80);
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);  // still incomplete input
+  EXPECT_TRUE(tracker.status().valid);
+  EXPECT_EQ(tracker.status().weather, F);
+  EXPECT_EQ(tracker.status().evidence_frames, cfg.hysteresis.enter_frames);
+}
+
+TEST_F(Tracker, TheEvidenceBoundAppliesToCoverageAndNeedsAWholeRevolution) {
+  const std::uint32_t before = tracker.status().evidence_frames;
+  const WeatherDecision d = decision(F);
+  FrameInfo f = frame(next_index++, false, 0);
+  f.coverage_cdeg = 36000U - 720U;  // 20 permille uncovered, nothing missing: evidence
+  tracker.note_frame(f, &d);
+  EXPECT_EQ(tracker.status().evidence_frames, before + 1U);
+  f.index = next_index++;
+  f.coverage_cdeg = 36000U - 721U;  // just above
+  tracker.note_frame(f, &d);
+  EXPECT_EQ(tracker.status().evidence_frames, before + 1U);
+  f = frame(next_index++, false, 1);
+  f.ended_at_cut = false;  // flushed or forced: not one revolution
+  tracker.note_frame(f, &d);
+  f = frame(next_index++, false, 1);
+  f.begun_at_cut = false;
+  tracker.note_frame(f, &d);
+  f = frame(next_index++, false, 1);
+  f.overlong = true;
+  tracker.note_frame(f, &d);
+  EXPECT_EQ(tracker.status().evidence_frames, before + 1U);
+}
+
+TEST_F(Tracker, TheEvidenceBoundIsConfigurable) {
+  cfg.evidence_max_loss_permille = 0;  // complete frames only
+  ASSERT_EQ(tracker.configure(cfg), Status::ok);
+  run(cfg.hysteresis.enter_frames * 4, F, false, 1, 80);
+  EXPECT_FALSE(tracker.status().valid);
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);
+  cfg.evidence_max_loss_permille = 100;  // 10 %: 7 of 82 packets, 35 of 360 deg
+  ASSERT_EQ(tracker.configure(cfg), Status::ok);
+  run(cfg.hysteresis.enter_frames, F, false, 7, 80);
+  EXPECT_EQ(tracker.status().state, SystemState::degraded_input);
+  EXPECT_TRUE(tracker.status().valid);
+  EXPECT_EQ(tracker.status().weather, F);
 }
 
 TEST_F(Tracker, WeatherFollowsTheHysteresisOnlyWithCompleteFrames) {
@@ -306,6 +501,11 @@ TEST(TrackerConfig, OutOfRangeValuesAreRefused) {
   EXPECT_EQ(validate(c), Status::invalid_argument);
   c = {};
   c.smoothing_shift = kMaxSmoothingShift + 1;
+  EXPECT_EQ(validate(c), Status::invalid_argument);
+  c = {};
+  c.evidence_max_loss_permille = 999;
+  EXPECT_EQ(validate(c), Status::ok);
+  c.evidence_max_loss_permille = 1000;
   EXPECT_EQ(validate(c), Status::invalid_argument);
 }
 

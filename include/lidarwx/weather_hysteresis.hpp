@@ -4,6 +4,12 @@
 // trusting a degraded lidar), reporting it a little too long only costs availability. So
 // the class changes quickly from clear to rain or fog and slowly back to clear.
 //
+// Start. After reset(config) no class is reported yet (has_class() false): every class,
+// clear included, has a counter and the first class whose counter reaches enter_frames
+// becomes the reported one, by the same counting rule. So the first class a consumer sees
+// always rests on enter_frames frames of evidence; clear is never assumed.
+// reset(config, initial) starts with `initial` reported instead (tests, a known start).
+//
 // Rule. One evidence counter per class other than the reported one. Per frame of evidence
 // with class k and confidence >= min_confidence_q16:
 //   * k == reported class: every counter decreases by 1 (not below 0);
@@ -53,12 +59,18 @@ std::uint8_t hysteresis_threshold(const HysteresisConfig& config, WeatherClass f
 
 class WeatherHysteresis {
  public:
+  /// Takes the config (must be valid) and restarts with no class and no evidence.
+  void reset(const HysteresisConfig& config);
   /// Takes the config (must be valid) and restarts at `initial` with no evidence.
-  void reset(const HysteresisConfig& config, WeatherClass initial = WeatherClass::clear);
+  void reset(const HysteresisConfig& config, WeatherClass initial);
 
-  /// One frame of evidence. Returns true when the reported class changed with this frame.
+  /// One frame of evidence. Returns true when the reported class changed (or was first
+  /// established) with this frame.
   bool add_frame(WeatherClass cls, std::uint16_t confidence_q16);
 
+  /// Whether a class has been established from evidence (or given to reset).
+  bool has_class() const { return has_class_; }
+  /// The reported class; clear (meaningless) while has_class() is false.
   WeatherClass reported() const { return reported_; }
   /// Evidence counter of a class (0 for the reported class).
   std::uint8_t evidence(WeatherClass cls) const {
@@ -69,6 +81,7 @@ class WeatherHysteresis {
   void decay_all_except(std::size_t keep);
 
   HysteresisConfig config_{};
+  bool has_class_ = false;
   WeatherClass reported_ = WeatherClass::clear;
   std::array<std::uint8_t, kClassCount> counters_{};
 };

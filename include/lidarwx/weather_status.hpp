@@ -2,34 +2,50 @@
 // one sensor: the hysteresis on the class (weather_hysteresis.hpp), smoothed confidence,
 // MOR and rain rate (exponential_smoother.hpp), and the system state machine below.
 //
+// Frames of evidence: classified frames that are complete, or that are one whole revolution
+// (both cuts seen, not overlong) with at most evidence_max_loss_permille of their packets
+// missing and of their azimuth uncovered (0: complete frames only). A frame that loses a
+// packet or two still sees nearly all of the ROI; beyond the bound the counts the model
+// uses are short by the lost packets, so such a frame is bad input, not evidence.
+//
 // System states, in priority order (the first that applies is reported):
 //
 //   FAULT           set_fault(true) by the owner (e.g. configuration rejected, internal
 //                   error). Left only with set_fault(false).
 //   MODEL_MISMATCH  no usable model: none loaded, rejected by its identity check, or the
 //                   stream's sensor or return mode differs from the model's
-//                   (set_model_available(false)). Frames are not classified.
+//                   (set_model(false, ...)). Frames are not classified.
 //   SENSOR_TIMEOUT  no data packet for sensor_timeout_us: now - last packet receive time
 //                   >= sensor_timeout_us (from the first update() when no packet came yet).
-//                   Stays until a complete frame arrives after the packets resume.
-//   INIT            no complete frame yet since configure().
+//                   When the packets resume, the first frame that closes began before the
+//                   outage and is ignored unless complete; the state stays until a frame of
+//                   evidence or until the frames since the resume are degraded input (as
+//                   below), whichever comes first.
 //   DEGRADED_INPUT  in the last quality_window_frames frames, at least
 //                   degraded_incomplete_frames were incomplete, or the packet loss
 //                   (missing / (received + missing)) exceeded degraded_loss_permille.
-//                   Frames are still classified; only complete frames are evidence.
+//                   Also before the first class: bad input is reported as such at once.
+//   INIT            no class established yet (the hysteresis needs enter_frames frames of
+//                   evidence that agree, see weather_hysteresis.hpp), input not degraded.
 //   VALID           otherwise.
 //
-//          configure()                       complete frame
-//   [INIT] ----------------------------------------------> [VALID] <--> [DEGRADED_INPUT]
-//     |  no packet for the timeout                          |  ^          window quality
-//     v                                                     v  | complete frame after resume
-//   [SENSOR_TIMEOUT] <--------------------------------------+--+
+// Transitions (configure() starts in INIT):
+//   INIT            -> VALID           enter_frames frames of evidence agree: a class
+//   INIT, VALID     -> DEGRADED_INPUT  the window quality is bad (with or without a class)
+//   DEGRADED_INPUT  -> VALID | INIT    the window quality is good again, with | without a class
+//   any of these    -> SENSOR_TIMEOUT  no packet for sensor_timeout_us
+//   SENSOR_TIMEOUT  -> VALID | INIT    packets resume, a frame of evidence, with | without a class
+//   SENSOR_TIMEOUT  -> DEGRADED_INPUT  packets resume, the frames since are degraded input
 //   MODEL_MISMATCH and FAULT override all of them while their condition holds.
 //
-// `valid` is true in VALID and DEGRADED_INPUT: the weather fields then come from at least
-// one complete frame. In DEGRADED_INPUT they may be held from older frames.
+// `valid` is true in VALID, and in DEGRADED_INPUT once a class has been established: the
+// weather fields then come from enter_frames frames of evidence at least. DEGRADED_INPUT
+// before the first class (e.g. packet loss from the start) has `valid` false: the weather
+// is not known. In DEGRADED_INPUT the fields may be held from older frames (also from
+// before a sensor time-out); the class is kept across a time-out.
 //
-// Weather fields. The class starts as clear and follows the hysteresis. The confidence is
+// Weather fields. No class until the hysteresis has established one (clear included).
+// Then the class follows the hysteresis. The confidence is
 // the smoothed calibrated probability of the reported class over the frames of evidence
 // (restarted at every class change). MOR (fog) and rain rate (rain) are smoothed over the
 // frames classified as that class with a regression head, restarted when the reported
@@ -71,6 +87,10 @@ struct StatusTrackerConfig {
   std::uint8_t quality_window_frames = 8;     ///< 1..kMaxQualityWindowFrames
   std::uint8_t degraded_incomplete_frames = 2;  ///< 1..quality_window_frames
   std::uint16_t degraded_loss_permille = 50;  ///< 0..999
+  /// An incomplete whole revolution is still evidence when at most this permille of its
+  /// packets is missing and of its azimuth is uncovered. 0..999; 0: complete frames only.
+  /// 20: one lost packet per revolution at 600 rpm (1 of 76 packets, 5.0 of 360 deg).
+  std::uint16_t evidence_max_loss_permille = 20;
 };
 
 /// invalid_argument when a field is out of its documented range.
@@ -78,8 +98,8 @@ Status validate(const StatusTrackerConfig& config);
 
 struct WeatherStatus {
   SystemState state = SystemState::init;
-  bool valid = false;                      ///< state is valid or degraded_input
-  WeatherClass weather = WeatherClass::clear;
+  bool valid = false;                      ///< a class is established, state valid or degraded_input
+  WeatherClass weather = WeatherClass::clear;  ///< meaningful only when valid
   std::uint16_t confidence_q16 = 0;        ///< smoothed probability of `weather`, Q0.16
   bool mor_available = false;              ///< valid, fog, and the model has a MOR head
   std::int32_t mor_m = 0;                  ///< smoothed MOR; 0 when not available
@@ -87,7 +107,7 @@ struct WeatherStatus {
   std::uint16_t rain_rate_q8 = 0;          ///< smoothed mm/h in Q8.8; 0 when not available
   std::uint16_t loss_permille = 0;         ///< packet loss over the quality window
   std::uint8_t incomplete_in_window = 0;   ///< incomplete frames in the quality window
-  std::uint32_t evidence_frames = 0;       ///< complete classified frames, saturating
+  std::uint32_t evidence_frames = 0;       ///< classified frames of evidence, saturating
 };
 
 class StatusTracker {
@@ -104,8 +124,9 @@ class StatusTracker {
   void note_packet(MonotonicUs receive_time_us);
 
   /// A frame closed by the pipeline, with its classification (null: not classified).
-  /// Complete frames with a decision are evidence; every frame enters the quality window
-  /// (except the first, partial revolution of the stream and frames while timed out).
+  /// Frames of evidence (above) with a decision feed the hysteresis; every frame enters the
+  /// quality window (except the first, partial revolution of the stream and the frame that
+  /// spans a time-out).
   void note_frame(const FrameInfo& info, const WeatherDecision* decision);
 
   /// Re-evaluates the time-out and the state at `now`. Call once per cycle.
@@ -120,6 +141,8 @@ class StatusTracker {
     std::uint16_t missing = 0;
     bool complete = false;
   };
+  bool is_evidence(const FrameInfo& info) const;
+  bool window_degraded() const;
   void add_evidence(const WeatherDecision& decision);
   void refresh_window_summary();
   void refresh_weather_fields();
@@ -138,7 +161,7 @@ class StatusTracker {
   MonotonicUs last_packet_us_ = 0;
   bool timed_out_ = false;
   bool recovering_ = false;
-  bool have_evidence_ = false;
+  bool skip_spanning_frame_ = false;
   bool model_available_ = true;
   std::uint8_t regression_heads_ = 0;
   bool fault_ = false;
