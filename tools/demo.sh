@@ -63,8 +63,9 @@ echo "the replay start; one line per change):"
 echo
 /usr/bin/python3 tools/can_timeline.py "$work/can.log" --t0 "$t0"
 echo
-echo "The hysteresis (docs/can.md) shapes the delays: clear -> fog after 3 frames, fog -> rain"
-echo "after 10, rain -> clear after 30 (one frame = 0.1 s of recording, $(awk -v s="$speed" 'BEGIN { print 0.1 / s }') s at speed $speed),"
+echo "The hysteresis (docs/can.md) shapes the delays: Init (no weather) until 3 frames agree on a"
+echo "first class, clear -> fog after 3 frames, fog -> rain after 10, rain -> clear after 30"
+echo "(one frame = 0.1 s of recording, $(awk -v s="$speed" 'BEGIN { print 0.1 / s }') s at speed $speed),"
 echo "and the status goes out at each frame end (at most every 50 ms). SensorTimeout: no packet for 500 ms after the end."
 echo
 echo "Daemon counters at exit:"

@@ -9,7 +9,8 @@
 //      time, used only for FrameInfo times; timeouts use the receive time itself);
 //   2. classifies every frame the pipeline completes (quantize_features + classify) when
 //      a usable model is loaded and the frame's sensor and return mode are the model's;
-//      the StatusTracker takes complete frames as evidence, incomplete ones as bad input;
+//      the StatusTracker takes complete frames (and whole revolutions within its loss
+//      bound) as evidence, the others as bad input;
 //   3. updates the tracker at `now` (sensor time-out, state);
 //   4. when a status slot is due, encodes the status frame; when a diagnostics slot is
 //      due, the next diagnostics page. Slots lie on an absolute grid started at the first

@@ -3,7 +3,7 @@
 `lidarwx replay`, the daemon writing a candump log, the log decoded with docs/lidarwx.dbc.
 
 Usage: test_daemon_loopback.py LIDARWXD LIDARWX [CASE...]
-Cases: config, filter, weather, timeout, loss, flood (default: all).
+Cases: config, filter, weather, timeout, loss, loss_from_start, flood (default: all).
 Expected behaviour comes from docs/can.md, docs/daemon.md and weather_status.hpp.
 """
 import os
@@ -124,7 +124,9 @@ def case_weather(lidarwxd, lidarwx, work):
     if first_valid is None:
         return
     check(all(f["state"] in ("Init", "SensorTimeout") for f in frames[:first_valid]),
-          "weather: only Init / SensorTimeout before the first complete frame")
+          "weather: only Init / SensorTimeout before the first class")
+    check(all(not f["valid"] for f in frames[:first_valid]),
+          "weather: WeatherValid 0 until the first class")
     # Class sequence over the valid frames: changes no faster than the hysteresis allows
     # (at least enter_frames = 3 frames of 100 ms between two changes).
     valid = [f for f in frames if f["valid"]]
@@ -208,6 +210,30 @@ def case_loss(lidarwxd, lidarwx, work):
               f"loss: FramesClassified (diag page 2) increases during DegradedInput {classified}")
     check(c.get("decode.missing_packets", 0) > 0.1 * segments[1][3],
           f"loss: missing packets counted ({c.get('decode.missing_packets')})")
+
+
+def case_loss_from_start(lidarwxd, lidarwx, work):
+    # Issue 13: with 10 % of the packets lost from the first one, every frame is incomplete;
+    # the status must say DegradedInput within 1 s, with no weather (no frame of evidence).
+    clear = simulate(lidarwx, work, "clear_lossy", ["--clear"], 20, 6)
+    header, recs, segments = pcap_concat.concat([clear])
+    lossy = pcap_concat.drop(recs, 0.1, 0, 10**12, seed=11)
+    path = os.path.join(work, "lossy_from_start.pcap")
+    pcap_concat.write_pcap(path, header, lossy)
+    d = Daemon(lidarwxd, work, "loss_from_start")
+    t_replay = replay(lidarwx, path, d.port, speed=1.0)
+    rc, text, c = d.stop()
+    frames, _ = can_timeline.decode_log(d.log, DBC)
+    common_frame_checks(frames, "loss_from_start")
+    degraded = [f for f in frames if f["state"] == "DegradedInput"]
+    check(bool(degraded), "loss_from_start: DegradedInput with 10 % loss from the start")
+    if degraded:
+        dt = degraded[0]["t"] - t_replay
+        check(dt <= 1.0, f"loss_from_start: DegradedInput {dt * 1000:.0f} ms after the first packet")
+        check(all(f["state"] == "Init" for f in frames if f["t"] < degraded[0]["t"]) and
+              not any(f["state"] == "Valid" for f in frames),
+              "loss_from_start: Init, then DegradedInput, never Valid")
+    check(not any(f["valid"] for f in frames), "loss_from_start: WeatherValid 0 throughout")
 
 
 def rss_kib(pid):
@@ -312,7 +338,8 @@ def case_filter(lidarwxd, lidarwx, work):
 
 def main():
     lidarwxd, lidarwx = sys.argv[1], sys.argv[2]
-    cases = sys.argv[3:] or ["config", "filter", "weather", "timeout", "loss", "flood"]
+    cases = sys.argv[3:] or ["config", "filter", "weather", "timeout", "loss", "loss_from_start",
+                             "flood"]
     with tempfile.TemporaryDirectory() as work:
         for name in cases:
             print(f"--- {name}", flush=True)
