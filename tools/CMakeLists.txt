@@ -16,7 +16,7 @@ add_executable(lidarwx
   lidarwx/default_models.cpp
   lidarwx/cmd_replay.cpp)
 target_include_directories(lidarwx PRIVATE ${CLI11_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/lidarwx)
-target_link_libraries(lidarwx PRIVATE lidarwx_sim lidarwx_linux lidarwx_device)
+target_link_libraries(lidarwx PRIVATE lidarwx_sim lidarwx_linux lidarwx_linux_io lidarwx_device)
 if(TARGET lidarwx_train)
   target_sources(lidarwx PRIVATE lidarwx/cmd_train.cpp lidarwx/cmd_eval.cpp)
   target_link_libraries(lidarwx PRIVATE lidarwx_train)

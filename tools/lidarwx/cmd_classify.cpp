@@ -1,14 +1,13 @@
 // lidarwx classify FILE [--model M]: one CSV row per frame with the device model's decision.
 #include <cinttypes>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
 #include "default_models.hpp"
+#include "lidarwx/linux/model_file.hpp"
 #include "pipeline_options.hpp"
 #include "recording_run.hpp"
 
@@ -36,12 +35,10 @@ Command add_classify_command(CLI::App& app) {
     }
     std::vector<std::uint8_t> file_bytes;
     if (!a->model.empty()) {
-      std::ifstream in(a->model, std::ios::binary);
-      if (!in) {
-        std::fprintf(stderr, "lidarwx classify: %s: cannot open\n", a->model.c_str());
+      if (!host::read_model_bytes(a->model, &file_bytes, &error)) {
+        std::fprintf(stderr, "lidarwx classify: %s\n", error.c_str());
         return 1;
       }
-      file_bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     }
     // The model is chosen at the first frame, when the return mode and sensor are known.
     LinearWeatherModel loaded{};
@@ -73,7 +70,7 @@ Command add_classify_command(CLI::App& app) {
           const ModelCheck check =
               parse_model(file_bytes.data(), file_bytes.size(), identity, &loaded);
           if (check != ModelCheck::ok) {
-            error = a->model + ": " + to_string(check);
+            error = host::model_check_error(a->model, check, file_bytes.size());
             failed = true;
             return;
           }

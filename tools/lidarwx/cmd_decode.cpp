@@ -25,7 +25,7 @@ Command add_decode_command(CLI::App& app) {
       "decode", "Print decoded points: frame, x, y, z, distance (m), azimuth, elevation (deg), "
                 "laser, echo (1 strongest/single, 2 last, 3 both), intensity");
   sub->add_option("FILE", args->file, "pcap, pcapng or raw 1206-byte payload file")->required();
-  sub->add_option("--frame", args->frame, "Print only this frame index")->check(CLI::NonNegativeNumber);
+  sub->add_option("--frame", args->frame, "Print only this frame index")->check(integer_in(0, 4294967295LL));
   sub->add_option("--format", args->format, "table or csv")
       ->check(CLI::IsMember({"table", "csv"}))
       ->capture_default_str();
@@ -60,6 +60,11 @@ Command add_decode_command(CLI::App& app) {
     if (!run_recording(args->file, capture_options(args->pipeline), config, callbacks, &summary,
                        &error)) {
       std::fprintf(stderr, "lidarwx decode: %s\n", error.c_str());
+      return 1;
+    }
+    if (wanted >= 0 && wanted >= static_cast<long long>(summary.counters.frames)) {
+      std::fprintf(stderr, "lidarwx decode: --frame %lld: %s has frames 0..%lld only\n", wanted,
+                   args->file.c_str(), static_cast<long long>(summary.counters.frames) - 1);
       return 1;
     }
     std::fprintf(stderr, "%s: %s\n", args->file.c_str(), summary_line(summary).c_str());

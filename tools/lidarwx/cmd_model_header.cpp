@@ -4,13 +4,13 @@
 #include <cinttypes>
 #include <cstdio>
 #include <fstream>
-#include <iterator>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
+#include "lidarwx/linux/model_file.hpp"
 #include "lidarwx/weather_model.hpp"
 
 namespace lidarwx::cli {
@@ -79,11 +79,10 @@ Command add_model_header_command(CLI::App& app) {
   cmd->add_option("--name", a->name, "C++ name stem, e.g. Vlp16Dual -> kVlp16Dual")->required();
   cmd->add_option("--out", a->out, "Header to write")->required();
   return [a]() {
-    std::ifstream in(a->model, std::ios::binary);
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                          std::istreambuf_iterator<char>());
-    if (!in.good() && !in.eof()) {
-      std::fprintf(stderr, "lidarwx model-header: %s: cannot read\n", a->model.c_str());
+    std::vector<std::uint8_t> bytes;
+    std::string error;
+    if (!host::read_model_bytes(a->model, &bytes, &error)) {
+      std::fprintf(stderr, "lidarwx model-header: %s\n", error.c_str());
       return 1;
     }
     ModelIdentity identity;
@@ -93,7 +92,8 @@ Command add_model_header_command(CLI::App& app) {
       check = parse_model(bytes.data(), bytes.size(), identity, &model);
     }
     if (check != ModelCheck::ok) {
-      std::fprintf(stderr, "lidarwx model-header: %s: %s\n", a->model.c_str(), to_string(check));
+      std::fprintf(stderr, "lidarwx model-header: %s\n",
+                   host::model_check_error(a->model, check, bytes.size()).c_str());
       return 1;
     }
     const std::size_t n = bytes.size();

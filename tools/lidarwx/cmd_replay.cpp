@@ -25,6 +25,7 @@
 #include "lidarwx/linux/clock.hpp"
 #include "lidarwx/time_resolution.hpp"
 #include "lidarwx/vlp16_packet.hpp"
+#include "pipeline_options.hpp"
 
 namespace lidarwx::cli {
 
@@ -254,7 +255,7 @@ Command add_replay_command(CLI::App& app) {
   sub->add_option("FILE", args->file, "pcap, pcapng or raw 1206-byte payload file")->required();
   sub->add_option("--to", args->to, "Destination HOST:PORT or [IPV6]:PORT")->required();
   sub->add_option("--speed", args->speed, "Time scale: 2 sends twice as fast")
-      ->check(CLI::PositiveNumber)
+      ->check(finite_in(1e-3, 1e3))
       ->capture_default_str();
   auto* loop = sub->add_flag("--loop", args->loop, "Repeat until SIGINT or SIGTERM");
   sub->add_option("--loops", args->loops, "Number of passes (time continues across passes)")

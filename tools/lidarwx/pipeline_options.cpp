@@ -1,9 +1,39 @@
 #include "pipeline_options.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 namespace lidarwx::cli {
+
+CLI::Validator finite_in(double lo, double hi) {
+  char range[64];
+  std::snprintf(range, sizeof range, "%g..%g", lo, hi);
+  const std::string text = range;
+  return CLI::Validator(
+      [lo, hi, text](std::string& input) {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(input, value) || !std::isfinite(value) || value < lo ||
+            value > hi) {
+          return "'" + input + "' is not a number in " + text;
+        }
+        return std::string();
+      },
+      "NUMBER in " + text);
+}
+
+CLI::Validator integer_in(long long lo, long long hi) {
+  const std::string text = std::to_string(lo) + ".." + std::to_string(hi);
+  return CLI::Validator(
+      [lo, hi, text](std::string& input) {
+        long long value = 0;
+        if (!CLI::detail::lexical_cast(input, value) || value < lo || value > hi) {
+          return "'" + input + "' is not an integer in " + text;
+        }
+        return std::string();
+      },
+      "INTEGER in " + text);
+}
 
 void add_pipeline_options(CLI::App& app, PipelineOptions& o, bool with_roi) {
   app.add_option("--sensor", o.sensor, "Sensor model: auto, vlp16, puck-hires")
@@ -18,7 +48,7 @@ void add_pipeline_options(CLI::App& app, PipelineOptions& o, bool with_roi) {
       ->capture_default_str();
   app.add_option("--cut-azimuth", o.cut_azimuth_deg,
                  "Velodyne azimuth (deg) where frames are cut; 180 = behind the vehicle")
-      ->check(CLI::Range(0.0, 359.99))
+      ->check(finite_in(0.0, 359.99))
       ->capture_default_str();
   if (!with_roi) {
     return;

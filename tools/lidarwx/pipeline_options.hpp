@@ -22,6 +22,12 @@ struct PipelineOptions {
   unsigned port = 2368;
 };
 
+/// A CLI11 check: a finite number in [lo, hi]. CLI11's Range lets "nan" through (every
+/// comparison with NaN is false) and its NonNegativeNumber prints DBL_MAX in full.
+CLI::Validator finite_in(double lo, double hi);
+/// A CLI11 check: an integer in [lo, hi].
+CLI::Validator integer_in(long long lo, long long hi);
+
 /// Registers the sensor options (and, with `with_roi`, the ROI options) on a subcommand.
 void add_pipeline_options(CLI::App& app, PipelineOptions& options, bool with_roi);
 

@@ -2,11 +2,16 @@
 #include "config.hpp"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <string_view>
 #include <type_traits>
 #include <utility>
@@ -69,6 +74,35 @@ bool read_key(const toml::table& t, std::string_view section, std::string_view k
   return false;
 }
 
+// can.candump_log: one path or an array of paths.
+bool read_logs(const toml::table& t, std::vector<std::string>* out, std::string* error) {
+  const toml::table* can = t.get_as<toml::table>("can");
+  const toml::node* n = can != nullptr ? can->get("candump_log") : nullptr;
+  if (n == nullptr) {
+    return true;
+  }
+  if (auto v = n->value_exact<std::string>()) {
+    *out = v->empty() ? std::vector<std::string>{} : std::vector<std::string>{*v};
+    return true;
+  }
+  const toml::array* list = n->as_array();
+  std::vector<std::string> paths;
+  for (std::size_t i = 0; list != nullptr && i < list->size(); ++i) {
+    auto v = list->get(i)->value_exact<std::string>();
+    if (!v) {
+      list = nullptr;
+      break;
+    }
+    paths.push_back(*v);
+  }
+  if (list == nullptr) {
+    *error = "can.candump_log: must be a string or an array of strings";
+    return false;
+  }
+  *out = paths;
+  return true;
+}
+
 }  // namespace
 
 bool parse_address_port(const std::string& text, std::string* address, std::uint16_t* port) {
@@ -102,10 +136,52 @@ bool parse_address_port(const std::string& text, std::string* address, std::uint
   return true;
 }
 
+namespace {
+
+// The whole file; false with *error = "PATH: reason" (toml++ reads a directory as an empty
+// document and blames a missing file on "line 0").
+bool read_text_file(const std::string& path, std::string* text, std::string* error) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  struct stat st {};
+  if (fd < 0 || ::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
+    const int e = fd >= 0 && S_ISDIR(st.st_mode) ? EISDIR : errno;
+    if (fd >= 0) {
+      ::close(fd);
+    }
+    *error = path + (e == EISDIR ? std::string(": is a directory, not a configuration file")
+                                 : ": cannot open: " + std::string(std::strerror(e)));
+    return false;
+  }
+  char chunk[4096];
+  for (;;) {
+    const ssize_t n = ::read(fd, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) {
+      continue;
+    }
+    if (n < 0) {
+      *error = path + ": cannot read: " + std::strerror(errno);
+      ::close(fd);
+      return false;
+    }
+    if (n == 0) {
+      break;
+    }
+    text->append(chunk, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return true;
+}
+
+}  // namespace
+
 bool load_config_file(const std::string& path, DaemonConfig* config, std::string* error) {
+  std::string text;
+  if (!read_text_file(path, &text, error)) {
+    return false;
+  }
   toml::table t;
   try {
-    t = toml::parse_file(path);
+    t = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     *error = path + ": " + std::string(e.description()) + " (line " +
              std::to_string(e.source().begin.line) + ")";
@@ -155,7 +231,7 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
       read_key(t, "input", "receive_buffer_bytes", &c.receive_buffer_bytes, &why) &&
       read_key(t, "model", "file", &c.model_file, &why) &&
       read_key(t, "can", "interface", &c.can_interface, &why) &&
-      read_key(t, "can", "candump_log", &c.candump_log, &why) &&
+      read_logs(t, &c.candump_logs, &why) &&
       read_key(t, "can", "status_id", &c.status_id, &why) &&
       read_key(t, "can", "diagnostics_id", &c.diagnostics_id, &why) &&
       read_key(t, "can", "status_data_id", &c.status_data_id, &why) &&
@@ -224,6 +300,18 @@ bool validate_config(const DaemonConfig& c, std::string* error) {
   }
   if (c.fifo_priority < 0 || c.fifo_priority > 99) {
     return fail("executive.fifo_priority: must be 0..99");
+  }
+  for (std::size_t i = 0; i < c.candump_logs.size(); ++i) {
+    if (c.candump_logs[i].empty()) {
+      return fail("can.candump_log: a path must not be empty");
+    }
+    if (std::find(c.candump_logs.begin(), c.candump_logs.begin() + static_cast<long>(i),
+                  c.candump_logs[i]) != c.candump_logs.begin() + static_cast<long>(i)) {
+      return fail("can.candump_log: the same log is given twice");
+    }
+  }
+  if (c.candump_logs.size() > kMaxCandumpLogs) {
+    return fail("can.candump_log: at most 4 logs");
   }
   if (!(c.max_runtime_s >= 0) || c.max_runtime_s > 1e7) {
     return fail("daemon.max_runtime_s: must be 0..10000000");

@@ -5,10 +5,13 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "lidarwx/cyclic_task.hpp"
 
 namespace lidarwx::daemon {
+
+inline constexpr std::size_t kMaxCandumpLogs = 4;
 
 struct DaemonConfig {
   // [input]
@@ -21,7 +24,8 @@ struct DaemonConfig {
   std::string model_file;               ///< empty: the shipped model for return_mode
   // [can]
   std::string can_interface;            ///< empty: no SocketCAN output
-  std::string candump_log;              ///< empty: none; "-": standard output
+  /// candump logs, each getting every frame ("-": standard output); empty: none.
+  std::vector<std::string> candump_logs;
   std::int64_t status_id = 0x5A0;
   std::int64_t diagnostics_id = 0x5A1;
   std::int64_t status_data_id = 0x05A0;

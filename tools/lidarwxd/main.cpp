@@ -3,13 +3,14 @@
 // cyclic executive (docs/daemon.md).
 #include <CLI/CLI.hpp>
 
+#include <signal.h>
+
 #include <cinttypes>
 #include <cstring>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config.hpp"
@@ -17,6 +18,7 @@
 #include "lidarwx/linux/candump_log_sink.hpp"
 #include "lidarwx/linux/clock.hpp"
 #include "lidarwx/linux/cyclic_executive.hpp"
+#include "lidarwx/linux/model_file.hpp"
 #include "lidarwx/linux/socketcan_sink.hpp"
 #include "lidarwx/linux/udp_packet_source.hpp"
 #include "lidarwx/models/vlp16_dual.hpp"
@@ -27,24 +29,87 @@ namespace {
 using namespace lidarwx;
 using lidarwx::daemon::DaemonConfig;
 
-/// SocketCAN first; the candump log records what the bus accepted (or everything, alone).
+const char* shown(const host::CandumpLogSink& log) {
+  return log.path() == "-" ? "(stdout)" : log.path().c_str();
+}
+
+/// SocketCAN first; then every log. A log records each frame the bus did not refuse as busy
+/// (a busy frame is retried by the task and logged once, when queued), also while the bus
+/// is failing: one output that fails never stops the others.
 class FanoutSink final : public CanSink {
  public:
-  FanoutSink(host::SocketCanSink* can, host::CandumpLogSink* log) : can_(can), log_(log) {}
+  FanoutSink(host::SocketCanSink* can, std::vector<host::CandumpLogSink*> logs)
+      : can_(can), logs_(std::move(logs)) {}
   CanSendResult send(const CanFrame& frame) override {
-    if (can_ == nullptr) {
-      return log_->send(frame);
+    const CanSendResult bus = can_ != nullptr ? can_->send(frame) : CanSendResult::failed;
+    if (bus == CanSendResult::busy) {
+      return bus;
     }
-    const CanSendResult r = can_->send(frame);
-    if (r == CanSendResult::queued && log_ != nullptr) {
-      log_->send(frame);
+    bool logged = false;
+    for (host::CandumpLogSink* log : logs_) {
+      logged = log->send(frame) == CanSendResult::queued || logged;
     }
-    return r;
+    if (can_ != nullptr) {
+      return bus;  // the task's send counters are the bus's
+    }
+    return logged ? CanSendResult::queued : CanSendResult::failed;
   }
 
  private:
   host::SocketCanSink* can_;
-  host::CandumpLogSink* log_;
+  std::vector<host::CandumpLogSink*> logs_;
+};
+
+/// One stderr line when an output starts failing and one when it works again (not one per
+/// frame); the fault bits for diagnostics page 5 (OutputFaults).
+class OutputWatch {
+ public:
+  OutputWatch(host::SocketCanSink* can, std::vector<host::CandumpLogSink*> logs)
+      : can_(can), logs_(std::move(logs)), log_failing_(logs_.size(), false) {}
+
+  std::uint8_t update() {
+    std::uint8_t mask = 0;
+    if (can_ != nullptr) {
+      const bool failing = can_->failing();
+      if (failing != can_failing_) {
+        const int e = can_->counters().last_errno;
+        if (failing) {
+          std::fprintf(stderr,
+                       "lidarwxd: can %s: output failing (%s); the other outputs go on; "
+                       "diagnostics OutputFaults bit 0 set while it lasts\n",
+                       can_->interface().c_str(),
+                       can_->bus_off_now() ? "bus off" : std::strerror(e));
+        } else {
+          std::fprintf(stderr, "lidarwxd: can %s: output working again\n",
+                       can_->interface().c_str());
+        }
+        can_failing_ = failing;
+      }
+      mask = static_cast<std::uint8_t>(mask | (failing ? kOutputFaultCan : 0U));
+    }
+    for (std::size_t i = 0; i < logs_.size(); ++i) {
+      const host::CandumpLogSink& log = *logs_[i];
+      if (log.failing() != log_failing_[i]) {
+        if (log.failing()) {
+          std::fprintf(stderr,
+                       "lidarwxd: candump log %s: write failed (%s); the other outputs go on; "
+                       "diagnostics OutputFaults bit 1 set while it lasts\n",
+                       shown(log), std::strerror(log.last_errno()));
+        } else {
+          std::fprintf(stderr, "lidarwxd: candump log %s: writing again\n", shown(log));
+        }
+        log_failing_[i] = log.failing();
+      }
+      mask = static_cast<std::uint8_t>(mask | (log.failing() ? kOutputFaultLog : 0U));
+    }
+    return mask;
+  }
+
+ private:
+  host::SocketCanSink* can_;
+  std::vector<host::CandumpLogSink*> logs_;
+  bool can_failing_ = false;
+  std::vector<bool> log_failing_;
 };
 
 int config_error(const std::string& where, const std::string& what) {
@@ -53,7 +118,8 @@ int config_error(const std::string& where, const std::string& what) {
 }
 
 void print_counters(const host::UdpPacketSource& udp, const CyclicTask& task,
-                    const host::SocketCanSink* can, const host::CandumpLogSink* log,
+                    const host::SocketCanSink* can,
+                    const std::vector<std::unique_ptr<host::CandumpLogSink>>& logs,
                     const host::CyclicExecutive& exec) {
   const host::UdpSourceCounters& u = udp.counters();
   std::fprintf(stderr,
@@ -69,13 +135,15 @@ void print_counters(const host::UdpPacketSource& udp, const CyclicTask& task,
                "return_mode_mismatch=%u non_monotonic_azimuth=%u dual_pair_mismatch=%u "
                "bad_timestamp=%u timestamp_regressions=%u awaiting_detection=%u "
                "unsupported_sensor=%u missing_packets=%u frames=%u incomplete_frames=%u "
-               "overlong_frames=%u points_refused=%u\n",
+               "overlong_frames=%u points_refused=%u timeline_resyncs=%u reordered_packets=%u "
+               "unknown_product=%u bad_position_packet=%u\n",
                d.datagrams, d.data_packets, d.position_packets, d.wrong_size, d.bad_block_flag,
                d.bad_azimuth, d.unknown_return_mode, d.return_mode_mismatch,
                d.non_monotonic_azimuth, d.dual_pair_mismatch, d.bad_timestamp,
                d.timestamp_regressions, d.awaiting_detection, d.unsupported_sensor,
                d.missing_packets, d.frames, d.incomplete_frames, d.overlong_frames,
-               d.points_refused);
+               d.points_refused, d.timeline_resyncs, d.reordered_packets, d.unknown_product,
+               d.bad_position_packet);
   const TaskCounters& t = task.counters();
   std::fprintf(stderr,
                "lidarwxd: task: steps=%u datagrams=%u frames=%u frames_classified=%u "
@@ -95,18 +163,21 @@ void print_counters(const host::UdpPacketSource& udp, const CyclicTask& task,
                  can->interface().c_str(), c.queued, c.busy, c.failed, c.error_frames,
                  c.bus_off, c.error_passive, c.restarted, c.last_errno);
   }
-  if (log != nullptr) {
-    std::fprintf(stderr, "lidarwxd: candump_log: written=%" PRIu64 " failed=%" PRIu64 "\n",
-                 log->written(), log->failed());
+  for (const auto& log : logs) {
+    std::fprintf(stderr,
+                 "lidarwxd: candump_log %s: written=%" PRIu64 " failed=%" PRIu64
+                 " reopened=%" PRIu64 " last_errno=%d\n",
+                 shown(*log), log->written(),
+                 log->failed(), log->reopened(), log->last_errno());
   }
   const host::ExecutiveStats& e = exec.stats();
   std::fprintf(stderr,
                "lidarwxd: executive: timer_wakeups=%" PRIu64 " io_wakeups=%" PRIu64
                " callbacks=%" PRIu64 " deadline_misses=%" PRIu64 " late_wakeups=%" PRIu64
                " max_timer_latency_us=%" PRId64 " max_callback_us=%" PRId64
-               " stop_signal=%d\n",
+               " stop_signal=%d notified_signals=%" PRIu64 "\n",
                e.timer_wakeups, e.io_wakeups, e.callbacks, e.deadline_misses, e.late_wakeups,
-               e.max_timer_latency_us, e.max_callback_us, e.stop_signal);
+               e.max_timer_latency_us, e.max_callback_us, e.stop_signal, e.notified_signals);
 }
 
 }  // namespace
@@ -114,7 +185,8 @@ void print_counters(const host::UdpPacketSource& udp, const CyclicTask& task,
 int main(int argc, char** argv) {
   CLI::App app{"lidarwxd: VLP-16 UDP packets in, E2E-protected weather status on CAN out "
                "(docs/daemon.md)"};
-  std::string config_file, udp, sensor_address, can_if, candump, model_file, return_mode;
+  std::string config_file, udp, sensor_address, can_if, model_file, return_mode;
+  std::vector<std::string> candump;
   std::int64_t cycle_ms = 0, status_id = 0, data_id = 0, timeout_ms = 0, step_ms = 0, fifo = 0;
   double max_runtime_s = 0;
   bool mlock = false, quiet = false, cyclic_only = false;
@@ -122,7 +194,8 @@ int main(int argc, char** argv) {
   auto* o_udp = app.add_option("--udp", udp, "ADDR:PORT to receive lidar packets on (default 0.0.0.0:2368; port 0: any free port)");
   auto* o_sensor = app.add_option("--sensor-address", sensor_address, "accept packets only from this sender address");
   auto* o_can = app.add_option("--can", can_if, "SocketCAN interface to send on (can0, vcan0)");
-  auto* o_log = app.add_option("--candump-log", candump, "write the frames as a candump log (- for stdout)");
+  auto* o_log = app.add_option("--candump-log", candump, "write the frames as a candump log (- for stdout); up to 4 times, each gets every frame")
+                    ->allow_extra_args(false);
   auto* o_model = app.add_option("--model", model_file, "weather model file (.lwxm); default: the shipped model for --return-mode");
   auto* o_mode = app.add_option("--return-mode", return_mode, "dual|strongest: return mode the model is for (default dual)");
   auto* o_cycle = app.add_option("--cycle-ms", cycle_ms, "status and diagnostics cycle (default 100)");
@@ -154,7 +227,7 @@ int main(int argc, char** argv) {
   }
   if (o_sensor->count() > 0) cfg.sensor_address = sensor_address;
   if (o_can->count() > 0) cfg.can_interface = can_if;
-  if (o_log->count() > 0) cfg.candump_log = candump;
+  if (o_log->count() > 0) cfg.candump_logs = candump;
   if (o_model->count() > 0) cfg.model_file = model_file;
   if (o_mode->count() > 0) cfg.return_mode = return_mode;
   if (o_cycle->count() > 0) cfg.cycle_ms = cycle_ms;
@@ -170,7 +243,7 @@ int main(int argc, char** argv) {
   if (!daemon::validate_config(cfg, &error)) {
     return config_error("command line", error);
   }
-  if (cfg.can_interface.empty() && cfg.candump_log.empty()) {
+  if (cfg.can_interface.empty() && cfg.candump_logs.empty()) {
     return config_error(config_file.empty() ? "command line" : config_file,
                         "can.interface: give --can IFACE and/or --candump-log FILE");
   }
@@ -182,16 +255,12 @@ int main(int argc, char** argv) {
   static LinearWeatherModel loaded{};
   const LinearWeatherModel* model = dual ? &models::kVlp16Dual : &models::kVlp16Strongest;
   if (!cfg.model_file.empty()) {
-    std::ifstream in(cfg.model_file, std::ios::binary);
-    if (!in) {
-      return config_error(cfg.model_file, "model.file: cannot open");
-    }
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                          std::istreambuf_iterator<char>());
-    const ModelCheck check = parse_model(bytes.data(), bytes.size(), identity, &loaded);
-    if (check != ModelCheck::ok) {
-      return config_error(cfg.model_file, std::string("model.file: ") + to_string(check) +
-                                              " (for return mode " + cfg.return_mode + ")");
+    // A model that cannot be read or does not fit is a run-time error (exit 1), as an
+    // interface that cannot be opened; the option itself was well formed.
+    if (!host::load_model_file(cfg.model_file, identity, &loaded, &error)) {
+      std::fprintf(stderr, "lidarwxd: model.file: %s (for return mode %s)\n", error.c_str(),
+                   cfg.return_mode.c_str());
+      return 1;
     }
     model = &loaded;
   }
@@ -226,19 +295,27 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  std::unique_ptr<host::CandumpLogSink> log;
-  if (!cfg.candump_log.empty()) {
-    log = host::CandumpLogSink::open(cfg.candump_log,
-                                     cfg.can_interface.empty() ? "can0" : cfg.can_interface,
-                                     host::posix_clock_us(CLOCK_REALTIME), &error);
-    if (!log) {
+  std::vector<std::unique_ptr<host::CandumpLogSink>> logs;
+  std::vector<host::CandumpLogSink*> log_ptrs;
+  for (const std::string& path : cfg.candump_logs) {
+    logs.push_back(host::CandumpLogSink::open(
+        path, cfg.can_interface.empty() ? "can0" : cfg.can_interface,
+        host::posix_clock_us(CLOCK_REALTIME), &error));
+    if (!logs.back()) {
       std::fprintf(stderr, "lidarwxd: %s\n", error.c_str());
       return 1;
     }
+    log_ptrs.push_back(logs.back().get());
   }
-  FanoutSink sink(can.get(), log.get());
+  FanoutSink sink(can.get(), log_ptrs);
+  OutputWatch outputs(can.get(), log_ptrs);
 
+  // Signals (docs/daemon.md): SIGINT and SIGTERM stop after the current step with the
+  // counters; SIGHUP reopens the logs (log rotation); SIGPIPE is ignored, so a log whose
+  // reader went away fails its writes with EPIPE and the other outputs go on.
+  ::signal(SIGPIPE, SIG_IGN);
   host::ExecutiveConfig exec_cfg;
+  exec_cfg.notify_signals = {SIGHUP};
   exec_cfg.period_us = cfg.step_ms * 1000;
   exec_cfg.fifo_priority = static_cast<int>(cfg.fifo_priority);
   exec_cfg.lock_memory = cfg.mlock;
@@ -247,6 +324,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "lidarwxd: executive: %s\n", error.c_str());
     return 1;
   }
+  exec->set_signal_handler([&logs](int) {
+    for (const auto& log : logs) {
+      std::string why;
+      if (!log->reopen(&why)) {
+        std::fprintf(stderr, "lidarwxd: SIGHUP: cannot reopen the candump log: %s (still "
+                             "writing to the old file)\n", why.c_str());
+      } else if (log->path() != "-") {
+        std::fprintf(stderr, "lidarwxd: SIGHUP: reopened %s\n", log->path().c_str());
+      }
+    }
+  });
   for (const std::string& w : exec->warnings()) {
     std::fprintf(stderr, "lidarwxd: warning: %s\n", w.c_str());
   }
@@ -277,6 +365,7 @@ int main(int argc, char** argv) {
         if (can) {
           can->poll_errors();
         }
+        task.set_output_faults(outputs.update());
         const WeatherStatus& s = task.status();
         if (!cfg.quiet && (first || s.state != last.state || s.valid != last.valid ||
                            s.weather != last.weather)) {
@@ -300,6 +389,6 @@ int main(int argc, char** argv) {
                exec->stats().stop_signal != 0 ? strsignal(exec->stats().stop_signal)
                                               : "max runtime",
                static_cast<double>(host::monotonic_now_us() - start) / 1e6);
-  print_counters(*source, task, can.get(), log.get(), *exec);
+  print_counters(*source, task, can.get(), logs, *exec);
   return ok ? 0 : 1;
 }

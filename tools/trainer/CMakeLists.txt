@@ -17,7 +17,7 @@ find_path(EIGEN3_INCLUDE_DIR Eigen/Dense PATH_SUFFIXES eigen3 REQUIRED)
 target_include_directories(lidarwx_train PRIVATE ${LIBLINEAR_INCLUDE_DIR})
 target_include_directories(lidarwx_train SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIR})
 find_package(PNG REQUIRED)  # the confusion-matrix picture of lidarwx eval
-target_link_libraries(lidarwx_train PUBLIC lidarwx_device PRIVATE ${LIBLINEAR_LIBRARY} PNG::PNG)
+target_link_libraries(lidarwx_train PUBLIC lidarwx_device PRIVATE lidarwx_linux_io ${LIBLINEAR_LIBRARY} PNG::PNG)
 lidarwx_host_flags(lidarwx_train)
 # Training runs Eigen and liblinear over thousands of frames: optimise it in every build type
 # (the results are the same bytes; tests regenerate the shipped models with the dev build).

@@ -10,6 +10,7 @@
 #   --timeout S     wall-clock limit of the VM run (default 180)
 #   --memory MB     VM memory (default 256)
 #   --txqueuelen N  vcan0 queue length (default: the driver's)
+#   LIDARWX_VM_ACCEL=kvm (environment) boots with KVM instead of software emulation
 #
 # Prints the VM console, then exactly one line "LIDARWX-VM-RESULT: PASS" or "... FAIL (...)"
 # (from the VM) and a timing line. Exit status: 0 PASS, 1 FAIL or error, 2 usage,
@@ -166,8 +167,10 @@ chmod +x "$initrd/init"
 (cd "$initrd" && find . | cpio -o -H newc --quiet | gzip -1) > "$work/initrd.gz"
 
 # ---- boot ---------------------------------------------------------------------------------
-accel=tcg
-[[ -w /dev/kvm ]] && accel=kvm
+# Software emulation by default: on this workplace's machines /dev/kvm can exist and be
+# writable while a KVM guest never gets past the BIOS (seen: no kernel output in 180 s).
+# LIDARWX_VM_ACCEL=kvm asks for KVM where it is known to work.
+accel="${LIDARWX_VM_ACCEL:-tcg}"
 log="$work/console.log"
 start_ms=$(( $(date +%s%N) / 1000000 ))
 set +e

@@ -1,7 +1,11 @@
 #include "lidarwx/linux/candump_log_sink.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cinttypes>
+#include <cstdio>
 #include <cstring>
 
 #include "lidarwx/linux/clock.hpp"
@@ -38,6 +42,14 @@ bool format_candump_line(std::int64_t time_us, const std::string& interface,
   return true;
 }
 
+namespace {
+
+int open_log(const std::string& path, int truncate_flag) {
+  return ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | truncate_flag, 0644);
+}
+
+}  // namespace
+
 std::unique_ptr<CandumpLogSink> CandumpLogSink::open(const std::string& path,
                                                      const std::string& interface, ClockUs clock,
                                                      std::string* error) {
@@ -52,15 +64,17 @@ std::unique_ptr<CandumpLogSink> CandumpLogSink::open(const std::string& path,
   }
   std::unique_ptr<CandumpLogSink> self(new CandumpLogSink());
   if (path == "-") {
-    self->file_ = stdout;
+    self->fd_ = STDOUT_FILENO;
   } else {
-    self->file_ = std::fopen(path.c_str(), "w");
-    if (self->file_ == nullptr) {
+    // O_APPEND: after a copy-and-truncate rotation the next line goes to the new start.
+    self->fd_ = open_log(path, O_TRUNC);
+    if (self->fd_ < 0) {
       *error = path + ": " + std::strerror(errno);
       return nullptr;
     }
     self->owned_ = true;
   }
+  self->path_ = path;
   self->interface_ = interface;
   self->clock_ = std::move(clock);
   self->line_.reserve(64 + interface.size());
@@ -68,9 +82,42 @@ std::unique_ptr<CandumpLogSink> CandumpLogSink::open(const std::string& path,
 }
 
 CandumpLogSink::~CandumpLogSink() {
-  if (owned_ && file_ != nullptr) {
-    std::fclose(file_);
+  if (owned_ && fd_ >= 0) {
+    ::close(fd_);
   }
+}
+
+bool CandumpLogSink::reopen(std::string* error) {
+  if (!owned_) {
+    return true;
+  }
+  const int fd = open_log(path_, 0);
+  if (fd < 0) {
+    *error = path_ + ": " + std::strerror(errno);
+    return false;
+  }
+  ::close(fd_);
+  fd_ = fd;
+  partial_line_ = false;
+  ++reopened_;
+  return true;
+}
+
+bool CandumpLogSink::write_all(const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd_, data, size);
+    if (n < 0 && errno == EINTR) {
+      continue;
+    }
+    if (n <= 0) {
+      last_errno_ = n < 0 ? errno : EIO;
+      return false;
+    }
+    partial_line_ = true;  // until the newline is out
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
 }
 
 CanSendResult CandumpLogSink::send(const CanFrame& frame) {
@@ -79,11 +126,16 @@ CanSendResult CandumpLogSink::send(const CanFrame& frame) {
     return CanSendResult::failed;
   }
   line_.push_back('\n');
-  if (std::fwrite(line_.data(), 1, line_.size(), file_) != line_.size() ||
-      std::fflush(file_) != 0) {
+  if (partial_line_) {
+    line_.insert(line_.begin(), '\n');  // ends the line a failed write cut short
+  }
+  if (!write_all(line_.data(), line_.size())) {
     ++failed_;
+    failing_ = true;
     return CanSendResult::failed;
   }
+  partial_line_ = false;
+  failing_ = false;
   ++written_;
   return CanSendResult::queued;
 }

@@ -169,6 +169,21 @@ class RawReader final : public CaptureReader {
 
 }  // namespace
 
+bool linktype_supported(int linktype) {
+  switch (linktype) {
+    case DLT_EN10MB:
+    case DLT_LINUX_SLL:
+    case DLT_LINUX_SLL2:
+    case DLT_RAW:
+    case DLT_IPV4:
+    case DLT_IPV6:
+    case DLT_NULL:
+      return true;
+    default:
+      return false;
+  }
+}
+
 bool extract_udp(const std::uint8_t* frame, std::size_t captured, int linktype, UdpView* out) {
   switch (linktype) {
     case DLT_EN10MB:
@@ -217,11 +232,26 @@ std::unique_ptr<CaptureReader> CaptureReader::open(const std::string& path,
   pcap_t* handle =
       pcap_open_offline_with_tstamp_precision(path.c_str(), PCAP_TSTAMP_PRECISION_MICRO, errbuf);
   if (handle != nullptr) {
+    const int linktype = pcap_datalink(handle);
+    if (!linktype_supported(linktype)) {
+      const char* name = pcap_datalink_val_to_name(linktype);
+      *error = path + ": link type " + std::to_string(linktype) + " (" +
+               (name != nullptr ? name : "unknown") +
+               ") is not read; supported: EN10MB (Ethernet), LINUX_SLL, LINUX_SLL2, RAW, "
+               "IPV4, IPV6, NULL";
+      pcap_close(handle);
+      return nullptr;
+    }
     return std::make_unique<PcapReader>(handle, options);
   }
-  const bool raw_shape = got == 2 && head[0] == 0xFF && head[1] == 0xEE &&
-                         static_cast<std::size_t>(st.st_size) % vlp16::kDataPacketSize == 0;
-  if (raw_shape) {
+  const bool raw_start = got == 2 && head[0] == 0xFF && head[1] == 0xEE;
+  const std::size_t size = static_cast<std::size_t>(st.st_size);
+  if (raw_start && size % vlp16::kDataPacketSize != 0) {
+    *error = path + ": starts like raw VLP-16 payloads, but its size (" + std::to_string(size) +
+             " bytes) is not a multiple of " + std::to_string(vlp16::kDataPacketSize);
+    return nullptr;
+  }
+  if (raw_start) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
       *error = path + ": " + std::strerror(errno);

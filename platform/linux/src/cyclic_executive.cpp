@@ -51,11 +51,19 @@ std::unique_ptr<CyclicExecutive> CyclicExecutive::create(const ExecutiveConfig& 
       !add_fd(self->epoll_fd_, self->stop_fd_, error)) {
     return nullptr;
   }
+  sigset_t& mask = self->signals_;
+  sigemptyset(&mask);
   if (config.stop_on_signals) {
-    sigset_t mask;
-    sigemptyset(&mask);
     sigaddset(&mask, SIGINT);
     sigaddset(&mask, SIGTERM);
+  }
+  for (const int sig : config.notify_signals) {
+    if (sig == SIGINT || sig == SIGTERM || sigaddset(&mask, sig) != 0) {
+      *error = "executive: signal " + std::to_string(sig) + " cannot be a notify signal";
+      return nullptr;
+    }
+  }
+  if (config.stop_on_signals || !config.notify_signals.empty()) {
     if (::pthread_sigmask(SIG_BLOCK, &mask, &self->old_mask_) != 0) {
       *error = "executive: pthread_sigmask failed";
       return nullptr;
@@ -109,12 +117,12 @@ CyclicExecutive::~CyclicExecutive() {
     }
   }
   if (mask_changed_) {
-    // Signals that arrived while blocked stay pending; dropping SIGINT/SIGTERM that ended
-    // run() keeps them from killing the process now.
+    // Signals that arrived while blocked stay pending; dropping the ones the signalfd took
+    // (SIGINT/SIGTERM that ended run(), a late SIGHUP) keeps them from killing the process now.
     sigset_t pending;
     sigpending(&pending);
-    for (int sig : {SIGINT, SIGTERM}) {
-      if (sigismember(&pending, sig) == 1) {
+    for (int sig = 1; sig < NSIG; ++sig) {
+      if (sigismember(&signals_, sig) == 1 && sigismember(&pending, sig) == 1) {
         sigset_t one;
         sigemptyset(&one);
         sigaddset(&one, sig);
@@ -178,9 +186,17 @@ bool CyclicExecutive::run(const Callback& callback, std::string* error) {
         next_deadline = last_expired + period;
       } else if (fd == signal_fd_) {
         signalfd_siginfo info{};
-        if (::read(signal_fd_, &info, sizeof info) == sizeof info) {
-          stats_.stop_signal = static_cast<int>(info.ssi_signo);
-          stopping = true;
+        while (::read(signal_fd_, &info, sizeof info) == sizeof info) {
+          const int sig = static_cast<int>(info.ssi_signo);
+          if (sig == SIGINT || sig == SIGTERM) {
+            stats_.stop_signal = sig;
+            stopping = true;
+          } else {
+            ++stats_.notified_signals;
+            if (signal_handler_) {
+              signal_handler_(sig);
+            }
+          }
         }
       } else if (fd == stop_fd_) {
         std::uint64_t count = 0;

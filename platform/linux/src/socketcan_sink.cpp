@@ -95,6 +95,7 @@ CanSendResult SocketCanSink::send(const CanFrame& frame) {
   const ssize_t n = ::send(fd_, &out, sizeof out, MSG_DONTWAIT);
   if (n == static_cast<ssize_t>(sizeof out)) {
     ++counters_.queued;
+    send_failing_ = false;
     return CanSendResult::queued;
   }
   const int e = n < 0 ? errno : EIO;
@@ -104,6 +105,7 @@ CanSendResult SocketCanSink::send(const CanFrame& frame) {
     return CanSendResult::busy;
   }
   ++counters_.failed;
+  send_failing_ = true;
   return CanSendResult::failed;
 }
 

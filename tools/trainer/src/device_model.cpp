@@ -5,6 +5,7 @@
 #include <map>
 
 #include "lidarwx/train/training.hpp"
+#include "lidarwx/linux/model_file.hpp"
 
 namespace lidarwx::train {
 namespace {
@@ -123,24 +124,7 @@ bool write_model_file(const std::string& path, const LinearWeatherModel& model,
 
 bool read_model_file(const std::string& path, const ModelIdentity& expected,
                      LinearWeatherModel* model, std::string* error) {
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
-    *error = path + ": cannot open";
-    return false;
-  }
-  std::vector<std::uint8_t> bytes;
-  std::uint8_t chunk[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(chunk, 1, sizeof chunk, file)) > 0) {
-    bytes.insert(bytes.end(), chunk, chunk + n);
-  }
-  std::fclose(file);
-  const ModelCheck check = parse_model(bytes.data(), bytes.size(), expected, model);
-  if (check != ModelCheck::ok) {
-    *error = path + ": " + to_string(check);
-    return false;
-  }
-  return true;
+  return host::load_model_file(path, expected, model, error);
 }
 
 namespace {

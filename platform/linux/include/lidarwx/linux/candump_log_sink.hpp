@@ -1,14 +1,14 @@
 // lidarwx::CanSink that writes candump log lines, the format canplayer, log2asc and
 // python-can's CanutilsLogReader read:
 //   (0000000000.000000) vcan0 5A0#0011223344556677
-// 3 hex digits for an 11-bit identifier, 8 for a 29-bit one, uppercase; one line per frame,
-// flushed at once.
+// 3 hex digits for an 11-bit identifier, 8 for a 29-bit one, uppercase; one write(2) per
+// frame, no stdio buffer: a failed write (disk full, a reader that went away: EPIPE when the
+// caller ignores SIGPIPE) loses that line only, and the next one is whole.
 #pragma once
 
 #include <time.h>
 
 #include <cstdint>
-#include <cstdio>
 #include <functional>
 #include <memory>
 #include <string>
@@ -30,8 +30,9 @@ bool format_candump_line(std::int64_t time_us, const std::string& interface,
 
 class CandumpLogSink final : public CanSink {
  public:
-  /// Opens (truncates) `path` ("-": standard output). interface: the name written in each
-  /// line (no white space: the readers split on it). nullptr with *error on failure.
+  /// Opens (truncates) `path` ("-": standard output) for appending. interface: the name
+  /// written in each line (no white space: the readers split on it). nullptr with *error on
+  /// failure.
   static std::unique_ptr<CandumpLogSink> open(const std::string& path,
                                               const std::string& interface, ClockUs clock,
                                               std::string* error);
@@ -39,21 +40,37 @@ class CandumpLogSink final : public CanSink {
   CandumpLogSink(const CandumpLogSink&) = delete;
   CandumpLogSink& operator=(const CandumpLogSink&) = delete;
 
-  /// Writes and flushes one line: queued, or failed on an invalid frame or a write error.
+  /// Writes one line: queued, or failed on an invalid frame or a write error.
   CanSendResult send(const CanFrame& frame) override;
+
+  /// Opens the path again, appending (creating it if it was moved away: log rotation); the
+  /// old descriptor is closed only once the new one is open. Standard output: nothing to do.
+  bool reopen(std::string* error);
 
   std::uint64_t written() const { return written_; }
   std::uint64_t failed() const { return failed_; }
+  std::uint64_t reopened() const { return reopened_; }
+  /// True from a failed write until the next successful one (an invalid frame does not count:
+  /// it is not the output's fault).
+  bool failing() const { return failing_; }
+  int last_errno() const { return last_errno_; }  ///< of the last failed write, 0 if none
+  const std::string& path() const { return path_; }
 
  private:
   CandumpLogSink() = default;
-  std::FILE* file_ = nullptr;
+  bool write_all(const char* data, std::size_t size);
+  int fd_ = -1;
   bool owned_ = false;
+  std::string path_;
   std::string interface_;
   ClockUs clock_;
   std::string line_;
+  bool partial_line_ = false;  // a write failed mid-line: the next line starts a new one
+  bool failing_ = false;
+  int last_errno_ = 0;
   std::uint64_t written_ = 0;
   std::uint64_t failed_ = 0;
+  std::uint64_t reopened_ = 0;
 };
 
 }  // namespace lidarwx::host

@@ -40,6 +40,10 @@ struct UdpView {
   std::uint16_t dst_port = 0;
 };
 
+/// True for the libpcap link types extract_udp() reads (a capture of another type is refused
+/// at open with its name).
+bool linktype_supported(int linktype);
+
 /// Parses one captured frame of libpcap link type `linktype`. False if it is not a
 /// complete, unfragmented UDP datagram.
 bool extract_udp(const std::uint8_t* frame, std::size_t captured, int linktype, UdpView* out);

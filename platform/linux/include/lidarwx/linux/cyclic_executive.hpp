@@ -1,6 +1,7 @@
 // A cyclic executive for Linux: one thread waits with epoll on a timerfd with absolute
 // deadlines on CLOCK_MONOTONIC (TFD_TIMER_ABSTIME, no drift), on the file descriptors it is
-// asked to watch (the UDP socket) and on a signalfd for SIGINT and SIGTERM, and calls one
+// asked to watch (the UDP socket) and on a signalfd for SIGINT and SIGTERM (and any signal
+// the caller wants handled in the loop, e.g. SIGHUP), and calls one
 // callback on every wake-up: at each period and as soon as a packet arrives.
 // Generic: it knows nothing of the task it drives.
 #pragma once
@@ -22,6 +23,9 @@ struct ExecutiveConfig {
   int fifo_priority = 0;           ///< > 0: SCHED_FIFO at this priority (1..99)
   bool lock_memory = false;        ///< mlockall(MCL_CURRENT | MCL_FUTURE)
   bool stop_on_signals = true;     ///< SIGINT and SIGTERM end run() (signalfd)
+  /// More signals taken by the signalfd that do not stop run(): each one calls the signal
+  /// handler (set_signal_handler) between two callbacks, e.g. SIGHUP to reopen a log.
+  std::vector<int> notify_signals;
 };
 
 struct ExecutiveStats {
@@ -33,11 +37,13 @@ struct ExecutiveStats {
   std::int64_t max_timer_latency_us = 0;  ///< wake time minus the deadline, worst case
   std::int64_t max_callback_us = 0;       ///< longest callback
   int stop_signal = 0;                    ///< the signal that ended run(), 0 if none
+  std::uint64_t notified_signals = 0;     ///< notify_signals received
 };
 
 class CyclicExecutive {
  public:
   using Callback = std::function<void(MonotonicUs now)>;
+  using SignalHandler = std::function<void(int signal_number)>;
 
   /// Sets up the timer, the signal descriptor (blocks SIGINT and SIGTERM in the calling
   /// thread: create it before other threads) and the real-time options. A failed
@@ -56,6 +62,9 @@ class CyclicExecutive {
   /// Runs until request_stop(), SIGINT or SIGTERM. The first deadline is one period after
   /// the call. Returns false (with *error) only if waiting itself fails.
   bool run(const Callback& callback, std::string* error);
+
+  /// Called in run()'s thread (not in a signal context) for each of config.notify_signals.
+  void set_signal_handler(SignalHandler handler) { signal_handler_ = std::move(handler); }
 
   /// Ends run() after the current callback. Async-signal-safe and thread-safe.
   void request_stop();
@@ -80,6 +89,8 @@ class CyclicExecutive {
   bool memory_locked_ = false;
   ExecutiveStats stats_{};
   std::vector<std::string> warnings_;
+  sigset_t signals_{};  // blocked and read by the signalfd
+  SignalHandler signal_handler_;
 };
 
 }  // namespace lidarwx::host

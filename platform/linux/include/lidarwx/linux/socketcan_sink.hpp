@@ -46,6 +46,9 @@ class SocketCanSink final : public CanSink {
   unsigned poll_errors();
   /// True after a bus-off error message until a "restarted" one.
   bool bus_off_now() const { return bus_off_now_; }
+  /// True while the output is failing: bus-off, or from a failed send (an error other than
+  /// a full queue, e.g. ENETDOWN) until the next queued one.
+  bool failing() const { return bus_off_now_ || send_failing_; }
 
   int fd() const { return fd_; }
   const SocketCanCounters& counters() const { return counters_; }
@@ -56,6 +59,7 @@ class SocketCanSink final : public CanSink {
   int fd_ = -1;
   std::string interface_;
   bool bus_off_now_ = false;
+  bool send_failing_ = false;
   SocketCanCounters counters_{};
 };
 
