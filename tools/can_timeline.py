@@ -3,7 +3,8 @@
 and prints a readable timeline of the weather status: one line per change of state,
 weather or valid flag (or every frame with --all), with the E2E check of each frame.
 
-Usage: can_timeline.py LOG [--dbc docs/lidarwx.dbc] [--all] [--t0 EPOCH_S]
+Usage: can_timeline.py LOG [--dbc docs/lidarwx.dbc] [--all] [--diag] [--t0 EPOCH_S]
+--diag: also every diagnostics frame, its page (Input .. Faults) and the page's signals.
 Importable: decode_log(log, dbc) -> list of status dicts, diagnostics dicts.
 """
 import argparse
@@ -59,6 +60,11 @@ def decode_log(log, dbc=DEFAULT_DBC):
             out_diag.append({"t": m.timestamp, "data": data, "counter": counter,
                              "crc_ok": data[0] == e2e_crc(diag, db, data, counter),
                              "page": data[2],
+                             "page_name": named(diag, d, "DiagPage") or str(data[2]),
+                             # the page's own signals by their DBC names (page 5: Faults,
+                             # TimelineResyncs, ReorderedPackets, OutputFaults)
+                             "signals": {k: v for k, v in raw.items() if k not in
+                                         ("WxDiag_CRC", "WxDiag_AliveCounter", "DiagPage")},
                              "v16a": data[3] | data[4] << 8, "v16b": data[5] | data[6] << 8,
                              "v8": data[7]})
     return out_status, out_diag
@@ -73,6 +79,8 @@ def main():
     ap.add_argument("log")
     ap.add_argument("--dbc", default=DEFAULT_DBC)
     ap.add_argument("--all", action="store_true", help="every status frame, not only changes")
+    ap.add_argument("--diag", action="store_true",
+                    help="print every diagnostics frame: page and signals by their DBC names")
     ap.add_argument("--t0", type=float, default=None, help="time origin (epoch s); default: first frame")
     a = ap.parse_args()
     frames, diag = decode_log(a.log, a.dbc)
@@ -91,6 +99,11 @@ def main():
                   f"{fmt(f['confidence'], ' %'):>10} {fmt(f['mor'], ' m', '{:.0f}'):>8} "
                   f"{fmt(f['rain'], ' mm/h'):>10}  {'ok' if f['crc_ok'] else 'BAD CRC'}")
         last = key
+    if a.diag:
+        for x in diag:
+            values = " ".join(f"{k}={v}" for k, v in x["signals"].items())
+            print(f"{x['t'] - t0:7.2f}  diag {x['page_name']:<14} {values}  "
+                  f"{'ok' if x['crc_ok'] else 'BAD CRC'}")
     gaps = sum(1 for p, q in zip(frames, frames[1:]) if (p["counter"] + 1) % 15 != q["counter"])
     span = frames[-1]["t"] - frames[0]["t"]
     print(f"{len(frames)} status frames over {span:.1f} s "

@@ -7,6 +7,7 @@ Prints 'N passed, N failed' and exits non-zero on any failure.
 import csv
 import io
 import os
+import struct
 import subprocess
 import sys
 import tempfile
@@ -114,6 +115,38 @@ ok, detail = one_line_error(run("features", veloview, "--port", "9999"), "try --
 check("wrong port: the error names the port that carries lidar data", ok, detail)
 bad = run("features")
 check("a usage error exits 2", bad.returncode == 2, bad.returncode)
+
+# issue 13, item 8: bad options and files say what is wrong (one line, no silent exit 0)
+beyond = run("decode", einride, "--frame", "7", "--format", "csv")
+ok, detail = one_line_error(beyond, "frames 0..6 only")
+check("--frame beyond the last frame: one-line error with the range, exit 1",
+      ok and beyond.returncode == 1, detail)
+negative = run("decode", einride, "--frame", "-1")
+first = (negative.stderr.splitlines() or [""])[0]
+check("--frame -1: usage error naming the range, exit 2",
+      negative.returncode == 2 and "0..4294967295" in first and len(first) < 80, first)
+for value in ("nan", "inf", "-1"):
+    cut = run("features", einride, "--cut-azimuth", value)
+    first = (cut.stderr.splitlines() or [""])[0]
+    check("--cut-azimuth %s: usage error about the azimuth, not the ROI" % value,
+          cut.returncode == 2 and "--cut-azimuth" in first and "ROI" not in cut.stderr, cut.stderr)
+speed = run("replay", einride, "--to", "127.0.0.1:9", "--speed", "nan")
+check("replay --speed nan: usage error", speed.returncode == 2 and "--speed" in speed.stderr,
+      speed.stderr)
+with tempfile.TemporaryDirectory() as tmp:
+    odd = os.path.join(tmp, "odd.bin")
+    with open(odd, "wb") as f:
+        f.write(open(einride, "rb").read(1206 * 3 + 100))
+    ok, detail = one_line_error(run("features", odd), "not a multiple of 1206")
+    check("odd-size raw file: the error names the size rule", ok and odd in detail, detail)
+    # A pcap of link type 105 (IEEE 802.11) holding one record: refused with its name.
+    wifi = os.path.join(tmp, "wifi.pcap")
+    with open(wifi, "wb") as f:
+        f.write(struct.pack("<IHHiIII", 0xA1B2C3D4, 2, 4, 0, 0, 65535, 105))
+        f.write(struct.pack("<IIII", 1, 0, 60, 60) + bytes(60))
+    ok, detail = one_line_error(run("features", wifi), "link type 105")
+    check("unsupported link type: the error names it (IEEE802_11)",
+          ok and "IEEE802_11" in detail and wifi in detail, detail)
 
 # simulate: dual output from a single-return recording, then weather on a dual input
 with tempfile.TemporaryDirectory() as tmp:

@@ -107,6 +107,31 @@ with tempfile.TemporaryDirectory() as tmp:
     open(short, "wb").write(bytes(data[:100]))
     bad = run("classify", fog, "--model", short)
     check("a truncated model is refused", bad.returncode == 1 and "short" in bad.stderr, bad.stderr)
+    # issue 13, item 4: every command that takes a model: a directory, a missing, an
+    # unreadable, an empty and a truncated file give one line naming the file and the
+    # reason, exit 1 (never an abort).
+    empty = os.path.join(tmp, "empty.lwxm")
+    open(empty, "wb").close()
+    unreadable = os.path.join(tmp, "secret.lwxm")
+    open(unreadable, "wb").write(open(dual_model, "rb").read())
+    os.chmod(unreadable, 0)
+    bad_models = [(tmp, "is a directory"), (os.path.join(tmp, "none.lwxm"), "No such file"),
+                  (empty, "empty file"), (short, "too short")]
+    if os.geteuid() != 0:
+        bad_models.append((unreadable, "Permission denied"))
+    commands = [("classify", lambda m: ["classify", fog, "--model", m]),
+                ("model-header", lambda m: ["model-header", m, "--name", "X", "--out",
+                                            os.path.join(tmp, "x.hpp")])]
+    if run("eval", "--help").returncode == 0:
+        commands.append(("eval", lambda m: ["eval", "--model", m, "--data", tmp]))
+    for path, reason in bad_models:
+        for name, args in commands:
+            r = run(*args(path))
+            lines = [l for l in r.stderr.splitlines() if l.strip()]
+            check("%s --model %s: one line naming the file and '%s', exit 1"
+                  % (name, os.path.basename(path), reason),
+                  r.returncode == 1 and len(lines) == 1 and path in lines[0] and
+                  reason in lines[0], (r.returncode, r.stderr))
     roi = run("classify", fog, "--roi-x-max", "15")
     check("no shipped model for another ROI: the error says so",
           roi.returncode == 1 and "ROI" in roi.stderr, roi.stderr)

@@ -3,7 +3,7 @@
 `lidarwx replay`, the daemon writing a candump log, the log decoded with docs/lidarwx.dbc.
 
 Usage: test_daemon_loopback.py LIDARWXD LIDARWX [CASE...]
-Cases: config, filter, weather, timeout, loss, flood (default: all).
+Cases: config, files, filter, pipe, full, sighup, weather, timeout, loss, flood (default: all).
 Expected behaviour comes from docs/can.md, docs/daemon.md and weather_status.hpp.
 """
 import os
@@ -55,12 +55,19 @@ class Daemon:
         rc = self.proc.wait(timeout=10)
         self.err.close()
         text = open(self.err_path).read()
-        counters = {}
-        for group, body in re.findall(r"^lidarwxd: (udp|decode|task|candump_log|executive): (.*)$",
-                                      text, re.M):
-            for k, v in re.findall(r"(\w+)=(-?\d+)", body):
-                counters[group + "." + k] = int(v)
-        return rc, text, counters
+        return rc, text, parse_counters(text)
+
+
+def parse_counters(text):
+    """Exit counters as "group.key" (and "candump_log PATH.key" for each log)."""
+    counters = {}
+    for group, name, body in re.findall(
+            r"^lidarwxd: (udp|decode|task|candump_log|executive)(?: ([^:]+))?: (.*)$", text, re.M):
+        for k, v in re.findall(r"(\w+)=(-?\d+)", body):
+            counters[group + "." + k] = int(v)
+            if name:
+                counters[group + " " + name + "." + k] = int(v)
+    return counters
 
 
 def simulate(lidarwx, work, name, weather, frames, seed):
@@ -310,9 +317,147 @@ def case_filter(lidarwxd, lidarwx, work):
           f"filter: 50 datagrams from 127.0.0.1 filtered ({c.get('udp.filtered_source')}), none decoded")
 
 
+def case_files(lidarwxd, lidarwx, work):
+    """Issue 13, items 4 and 5: a model or configuration path that is a directory, missing,
+    unreadable, empty or truncated is one line naming it and the reason, non-zero exit."""
+    def run(args):
+        r = subprocess.run([lidarwxd, "--udp", "127.0.0.1:0", "--candump-log",
+                            os.path.join(work, "files.log"), "--max-runtime-s", "0.3", *args],
+                           capture_output=True, text=True, timeout=20)
+        return r.returncode, r.stderr.strip().splitlines()
+
+    empty = os.path.join(work, "empty.bin")
+    open(empty, "wb").close()
+    short = os.path.join(work, "short.lwxm")
+    open(short, "wb").write(open(os.path.join(ROOT, "models", "vlp16_dual.lwxm"), "rb").read(100))
+    secret = os.path.join(work, "secret.toml")
+    open(secret, "w").write("[can]\ncycle_ms = 100\n")
+    os.chmod(secret, 0)
+    cases = [(["--model", work], 1, [work, "is a directory"]),
+             (["--model", os.path.join(work, "none.lwxm")], 1, ["none.lwxm", "No such file"]),
+             (["--model", empty], 1, [empty, "empty file"]),
+             (["--model", short], 1, [short, "too short"]),
+             (["--config", work], 2, [work, "is a directory"]),
+             (["--config", os.path.join(work, "none.toml")], 2, ["none.toml", "cannot open"])]
+    if os.geteuid() != 0:
+        cases.append((["--config", secret], 2, [secret, "Permission denied"]))
+    for args, want_rc, words in cases:
+        rc, lines = run(args)
+        check(rc == want_rc and len(lines) == 1 and all(w in lines[0] for w in words) and
+              "line 0" not in lines[0],
+              f"files: {' '.join(args[:1])} {os.path.basename(args[1])} -> one line with "
+              f"{words[1:]}, exit {want_rc} (got {rc}, {lines[:2]})")
+
+
+def log_lines(path):
+    return len(open(path).read().splitlines()) if os.path.exists(path) else 0
+
+
+def decode_if_present(path):
+    return can_timeline.decode_log(path, DBC) if os.path.exists(path) else ([], [])
+
+
+def faults_page(diag):
+    """OutputFaults of every diagnostics page 5 (Faults) frame, by its DBC name."""
+    return [x["signals"]["OutputFaults"] for x in diag if x["page_name"] == "Faults"]
+
+
+def case_pipe(lidarwxd, lidarwx, work):
+    """Issue 13, item 6: the log on stdout read by `head -c 100`, which exits at once: the
+    daemon lives on (SIGPIPE ignored), the log file keeps every frame, counters at SIGINT."""
+    log = os.path.join(work, "pipe.candump")
+    err_path = os.path.join(work, "pipe.stderr")
+    with open(err_path, "w") as err:
+        daemon = subprocess.Popen([lidarwxd, "--udp", "127.0.0.1:0", "--candump-log", "-",
+                                   "--candump-log", log, "--max-runtime-s", "60"],
+                                  stdout=subprocess.PIPE, stderr=err)
+        head = subprocess.Popen(["head", "-c", "100"], stdin=daemon.stdout,
+                                stdout=subprocess.PIPE)
+        daemon.stdout.close()  # head holds the only read end
+        got = head.communicate(timeout=10)[0]
+        time.sleep(1.5)
+        alive = daemon.poll() is None
+        lines_mid = log_lines(log)
+        time.sleep(0.5)
+        daemon.send_signal(signal.SIGINT)
+        rc = daemon.wait(timeout=10)
+    text = open(err_path).read()
+    c = parse_counters(text)
+    check(len(got) == 100, f"pipe: head read its 100 bytes ({len(got)})")
+    check(alive and rc == 0, f"pipe: the daemon outlives its reader, exit 0 at SIGINT (rc {rc})")
+    frames, diag = decode_if_present(log)
+    check(log_lines(log) > lines_mid >= 20,
+          f"pipe: the log file keeps growing after the reader left ({lines_mid} lines at 1.5 s)")
+    check(c.get("candump_log (stdout).failed", 0) > 0 and
+          c.get("candump_log (stdout).last_errno") == 32 and
+          c.get(f"candump_log {log}.failed") == 0 and
+          c.get(f"candump_log {log}.written") == len(frames) + len(diag),
+          f"pipe: exit counters of both logs (stdout failed {c.get('candump_log (stdout).failed')}"
+          f" EPIPE, file written {c.get(f'candump_log {log}.written')})")
+    fails = [l for l in text.splitlines() if "write failed" in l]
+    check(len(fails) == 1 and "(stdout)" in fails[0] and "Broken pipe" in fails[0],
+          f"pipe: one stderr line at the first failure ({fails})")
+    faults = faults_page(diag)
+    check(faults and faults[-1] & 2 and all((f & 1) == 0 for f in faults),
+          f"pipe: diagnostics page 5 OutputFaults bit 1 (log) set in the other log {faults}")
+
+
+def case_full(lidarwxd, lidarwx, work):
+    """Issue 13, item 7: a log that fails every write (/dev/full): one stderr line at the
+    first failure, OutputFaults bit 1 in every page 5 frame of the second log, counters."""
+    d = Daemon(lidarwxd, work, "full", ["--candump-log", "/dev/full"])
+    time.sleep(1.6)  # more than two rotations of the six diagnostics pages
+    rc, text, c = d.stop()
+    fails = [l for l in text.splitlines() if "/dev/full" in l and "failed" in l and
+             not l.startswith("lidarwxd: candump_log ")]
+    check(len(fails) == 1 and "No space left on device" in fails[0],
+          f"full: exactly one stderr line for the failing log ({fails})")
+    frames, diag = decode_if_present(d.log)
+    faults = faults_page(diag)
+    check(len(faults) >= 2 and all(f == 2 for f in faults),
+          f"full: every page 5 frame of the good log has OutputFaults = 2 (log) {faults}")
+    check(rc == 0 and c.get("candump_log /dev/full.written") == 0 and
+          c.get("candump_log /dev/full.failed") == len(frames) + len(diag) and
+          c.get(f"candump_log {d.log}.written") == len(frames) + len(diag),
+          f"full: exit counters: /dev/full failed {c.get('candump_log /dev/full.failed')}, "
+          f"the other log written {c.get(f'candump_log {d.log}.written')} (rc {rc})")
+    check(all(f["crc_ok"] for f in frames) and len(frames) >= 10,
+          f"full: the other log is complete ({len(frames)} status frames, E2E ok)")
+
+
+def case_sighup(lidarwxd, lidarwx, work):
+    """Issue 13, item 6, as documented in docs/daemon.md: SIGHUP reopens the logs (rotation:
+    the file moved away is recreated), the daemon goes on; SIGINT prints the counters."""
+    d = Daemon(lidarwxd, work, "sighup")
+    time.sleep(0.6)
+    rotated = d.log + ".1"
+    os.rename(d.log, rotated)
+    time.sleep(0.3)
+    d.proc.send_signal(signal.SIGHUP)
+    time.sleep(0.6)
+    alive = d.proc.poll() is None
+    d.proc.send_signal(signal.SIGINT)
+    rc = d.proc.wait(timeout=10)
+    d.err.close()
+    text = open(d.err_path).read()
+    c = parse_counters(text)
+    check(alive and rc == 0, f"sighup: the daemon lives on after SIGHUP, exit 0 at SIGINT (rc {rc})")
+    check(f"SIGHUP: reopened {d.log}" in text and c.get(f"candump_log {d.log}.reopened") == 1
+          and c.get("executive.notified_signals") == 1 and c.get("executive.stop_signal") == 2,
+          "sighup: 'reopened' line, counters reopened=1 notified_signals=1 stop_signal=2")
+    old, _ = decode_if_present(rotated)
+    new, _ = decode_if_present(d.log)
+    check(len(old) >= 6 and len(new) >= 3, f"sighup: frames in the rotated ({len(old)}) and "
+                                           f"the new log ({len(new)})")
+    check(old and new and (old[-1]["counter"] + 1) % 15 == new[0]["counter"] and
+          c.get("task.status_frames_sent") == len(old) + len(new),
+          "sighup: no status frame lost or doubled across the rotation")
+
+
 def main():
     lidarwxd, lidarwx = sys.argv[1], sys.argv[2]
-    cases = sys.argv[3:] or ["config", "filter", "weather", "timeout", "loss", "flood"]
+    cases = sys.argv[3:] or ["config", "files", "filter", "pipe", "full", "sighup", "weather",
+                             "timeout", "loss", "flood"]
     with tempfile.TemporaryDirectory() as work:
         for name in cases:
             print(f"--- {name}", flush=True)
