@@ -2,6 +2,7 @@
 // (the real send path is tested inside the VM, tests/vm/socketcan_sink_check.cpp).
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -78,6 +79,42 @@ TEST(CandumpLogSink, RejectsInterfaceNamesTheReadersCannotSplit) {
   error.clear();
   EXPECT_EQ(CandumpLogSink::open("/nonexistent-dir/x.log", "can0", clock, &error), nullptr);
   EXPECT_NE(error.find("/nonexistent-dir/x.log"), std::string::npos) << error;
+}
+
+TEST(CandumpLogSink, AFailingWriteIsReportedUntilTheNextGoodOne) {
+  std::string error;
+  auto full = CandumpLogSink::open("/dev/full", "can0", []() { return 0; }, &error);
+  ASSERT_TRUE(full) << error;
+  EXPECT_FALSE(full->failing());
+  EXPECT_EQ(full->send(frame(0x5A0, false, {1})), CanSendResult::failed);
+  EXPECT_TRUE(full->failing());
+  EXPECT_EQ(full->last_errno(), ENOSPC);
+  EXPECT_EQ(full->failed(), 1U);
+  EXPECT_EQ(full->written(), 0U);
+  // An invalid frame is not the output's fault: a good log stays good.
+  const std::string path = ::testing::TempDir() + "candump_invalid.log";
+  auto good = CandumpLogSink::open(path, "can0", []() { return 0; }, &error);
+  ASSERT_TRUE(good) << error;
+  EXPECT_EQ(good->send(frame(0x800, false, {1})), CanSendResult::failed);
+  EXPECT_FALSE(good->failing());
+}
+
+TEST(CandumpLogSink, ReopenAppendsToTheFileAtThePath) {
+  const std::string path = ::testing::TempDir() + "candump_rotate.log";
+  std::string error;
+  auto sink = CandumpLogSink::open(path, "can0", []() { return 1000000; }, &error);
+  ASSERT_TRUE(sink) << error;
+  EXPECT_EQ(sink->send(frame(0x5A0, false, {1})), CanSendResult::queued);
+  ASSERT_EQ(std::rename(path.c_str(), (path + ".1").c_str()), 0);  // logrotate moves it
+  EXPECT_EQ(sink->send(frame(0x5A0, false, {2})), CanSendResult::queued);  // still the old file
+  ASSERT_TRUE(sink->reopen(&error)) << error;
+  EXPECT_EQ(sink->send(frame(0x5A0, false, {3})), CanSendResult::queued);
+  EXPECT_EQ(slurp(path + ".1"), "(0000000001.000000) can0 5A0#01\n(0000000001.000000) can0 5A0#02\n");
+  EXPECT_EQ(slurp(path), "(0000000001.000000) can0 5A0#03\n");
+  ASSERT_TRUE(sink->reopen(&error)) << error;  // not moved: appends, never truncates
+  EXPECT_EQ(sink->send(frame(0x5A0, false, {4})), CanSendResult::queued);
+  EXPECT_EQ(slurp(path), "(0000000001.000000) can0 5A0#03\n(0000000001.000000) can0 5A0#04\n");
+  EXPECT_EQ(sink->reopened(), 2U);
 }
 
 TEST(SocketCanSink, MissingInterfaceIsAClearError) {

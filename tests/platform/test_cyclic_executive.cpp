@@ -147,6 +147,38 @@ TEST(CyclicExecutive, StopsCleanlyOnSigterm) {
   EXPECT_GE(calls, 2);
 }
 
+TEST(CyclicExecutive, NotifySignalsCallTheHandlerAndRunGoesOn) {
+  ExecutiveConfig config;
+  config.period_us = 10000;
+  config.notify_signals = {SIGHUP};
+  std::string error;
+  auto executive = CyclicExecutive::create(config, &error);
+  ASSERT_TRUE(executive) << error;
+  int hups = 0;
+  executive->set_signal_handler([&hups](int sig) { hups += sig == SIGHUP ? 1 : 100; });
+  std::thread sender([]() {
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    ::kill(::getpid(), SIGHUP);
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    ::kill(::getpid(), SIGTERM);
+  });
+  int calls_after_hup = 0;
+  ASSERT_TRUE(executive->run([&](MonotonicUs) { calls_after_hup += hups; }, &error)) << error;
+  sender.join();
+  EXPECT_EQ(hups, 1);
+  EXPECT_GE(calls_after_hup, 2);  // still running after the SIGHUP
+  EXPECT_EQ(executive->stats().notified_signals, 1U);
+  EXPECT_EQ(executive->stats().stop_signal, SIGTERM);
+}
+
+TEST(CyclicExecutive, RefusesTheStopSignalsAsNotifySignals) {
+  ExecutiveConfig config;
+  config.notify_signals = {SIGINT};
+  std::string error;
+  EXPECT_EQ(CyclicExecutive::create(config, &error), nullptr);
+  EXPECT_NE(error.find("notify signal"), std::string::npos) << error;
+}
+
 TEST(CyclicExecutive, RealTimeOptionsFailSoftly) {
   ExecutiveConfig config;
   config.period_us = 1000;
