@@ -203,6 +203,32 @@ if(NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(daemon_loopback PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 endif()
 
+# lidarwxd under injected faults (tests/faults/): loops by three replayers, timestamp jumps,
+# strays, reorder, loss from the start, a stall, corruption, a 10x flood, a second source.
+# Serial: the checks time the daemon's reactions. The veth case needs root, ip and tcpreplay
+# and skips (77, with the reason) without them unless LIDARWX_NETNS_REQUIRE=1 (CI).
+if(NOT CMAKE_CROSSCOMPILING)
+  set(fault_groups
+    "loop_replayers:loop_plain loop_replay"
+    "tcpreplay_veth:tcpreplay"
+    "timestamp_jumps:jump_back_2s jump_back_30min jump_forward"
+    "stray_and_reorder:stray reorder"
+    "loss_and_evidence:loss_start fog_start stall"
+    "corruption:corrupt corrupt_bytes"
+    "flood_and_sources:flood second_source")
+  foreach(group IN LISTS fault_groups)
+    string(REPLACE ":" ";" parts "${group}")
+    list(GET parts 0 name)
+    list(GET parts 1 cases)
+    separate_arguments(cases)
+    add_test(NAME faults_${name}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/faults/test_fault_injection.py
+              $<TARGET_FILE:lidarwxd> $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR} ${cases})
+    set_tests_properties(faults_${name} PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE
+                         SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+
 # lidarwxd inside the QEMU VM on vcan0: static daemon, static UDP sender, static CAN reader
 # that checks E2E CRC, alive counters, cycle and WeatherValid of the status frames.
 if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")

@@ -635,6 +635,10 @@ def tcpreplay_prerequisites():
     for tool in ("ip", "tcpreplay", "tcprewrite"):
         if shutil.which(tool) is None:
             return f"{tool} not found (tools/install-deps.sh installs iproute2 and tcpreplay)"
+    try:
+        VethPair().close()
+    except RuntimeError as e:
+        return f"no network namespace or veth support here ({e})"
     return None
 
 
