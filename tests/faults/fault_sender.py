@@ -2,22 +2,23 @@
 """Fault-injecting UDP sender for lidarwxd: reads a VLP-16 recording, applies a seeded,
 reproducible fault plan and sends the datagrams with their recorded timing (or faster).
 
-Faults (each one a transform of the send plan, applied in the order given):
-  loss (random fraction, seeded), burst (consecutive packets dropped; with the timing kept
-  that is a link stall), corruption (block flag, azimuth, return-mode byte, truncation:
-  refused by the packet check; noise in the returns: undetectable, decoded), duplicates,
-  a stray old packet, reorder by k slots, sensor timestamp jumps (bytes 1200..1203 of every
-  following packet moved by a delta, mod one hour), loops (payloads unchanged, as a
-  replayer sends them; or with continuous timestamps, a longer recording), a rate factor
-  (flood), and a second source (another socket and address sending another recording).
+Faults (each one a transform of the send plan; the command line applies them in this order):
+  loops (payloads unchanged, as a replayer sends them; or with continuous timestamps, a
+  longer recording), sensor timestamp jumps (bytes 1200..1203 of every following packet
+  moved by a delta, mod one hour), reorder by k slots, a stray old packet, duplicates,
+  corruption (block flag, azimuth, return-mode byte, truncation: refused by the packet
+  check; noise in the returns: undetectable, decoded; random bytes), bursts (consecutive
+  packets dropped; with the timing kept that is a link stall), random loss (seeded), a
+  second source (another socket and address sending another recording), a rate factor
+  (a flood).
 
 Usage (by hand, against a running lidarwxd):
   fault_sender.py REC --to 127.0.0.1:PORT [--speed X] [--seed N] [--loops N]
       [--loss P] [--burst I:N] [--corrupt I:KIND] [--duplicate I] [--stray-old I:AGE]
       [--reorder I:K] [--jump I:SECONDS] [--second REC2 --second-from ADDR]
 REC: classic pcap (Ethernet/IPv4/UDP to --port, default 2368) or a raw file of back-to-back
-1206-byte payloads (timing from the packets' own timestamps). Indexes count data packets of
-the plan as it stands when the fault is applied. Prints what it sent, per source.
+1206-byte payloads (timing from the packets' own timestamps). Indexes count the clean data
+packets of the plan as it stands when the fault is applied. Prints what it sent, per source.
 Importable: load(), the transforms, send().
 """
 import argparse
@@ -307,40 +308,44 @@ def main():
     a = ap.parse_args()
     host, port = a.to.rsplit(":", 1)
     plan = load(a.recording, a.port)
+    applied = []
     if a.loops > 1:
         plan = loop(plan, a.loops)
+        applied.append(f"loops {a.loops}")
     for spec in a.jump:
         i, s = spec.split(":")
         plan = jump_stamps(plan, int(i), round(float(s) * 1e6))
+        applied.append(f"jump {s} s at {i}")
     for spec in a.reorder:
         i, k = map(int, spec.split(":"))
         plan = reorder(plan, i, k)
+        applied.append(f"{i} sent {k} late")
     for spec in a.stray_old:
         i, age = map(int, spec.split(":"))
         plan = stray_old(plan, i, age)
+        applied.append(f"stray {i - age} after {i}")
     for i in a.duplicate:
         plan = duplicate(plan, i)
+        applied.append(f"duplicate {i}")
     for spec in a.corrupt:
         i, kind = spec.split(":")
         plan = corrupt(plan, int(i), kind, a.seed)
+        applied.append(f"{kind} {i}")
     for spec in a.burst:
         i, n = map(int, spec.split(":"))
         plan = drop_burst(plan, i, n)
-    dropped = 0
+        applied.append(f"burst {n} from {i}")
     if a.loss > 0:
         plan, dropped = drop_random(plan, a.loss, a.seed)
+        applied.append(f"{dropped} dropped at random")
     sources = ["127.0.0.1"]
     if a.second:
         plan = merge(plan, load(a.second, a.port), 1)
         sources.append(a.second_from)
     plan = speed(plan, a.speed)
     t0, t1, counts = send(plan, (host, int(port)), sources)
-    faults = {}
-    for d in plan:
-        if d.fault:
-            faults[d.fault] = faults.get(d.fault, 0) + 1
-    print(f"fault_sender: sent {sum(counts)} datagrams in {t1 - t0:.3f} s "
-          f"(per source {counts}), randomly dropped {dropped}, faults {faults}")
+    print(f"fault_sender: sent {sum(counts)} datagrams in {t1 - t0:.3f} s (per source "
+          f"{counts}); {', '.join(applied) or 'no faults'}")
     return 0
 
 

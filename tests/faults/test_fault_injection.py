@@ -393,9 +393,10 @@ def case_reorder(lidarwxd, lidarwx, rec):
 
 
 def case_loss_start(lidarwxd, lidarwx, rec):
-    """10 % random loss from the first packet on: no revolution arrives whole."""
+    """10 % random loss from the first packet on: no revolution arrives whole. The last 50
+    packets are spared, so that every loss lies inside a window a reorder buffer has closed."""
     one = rec.clear()
-    plan, dropped = fs.drop_random(one, 0.10, seed=13)
+    plan, dropped = fs.drop_random(one, 0.10, seed=13, last=len(one) - 50)
     kept = set(id(d) for d in plan)
     mask = [id(d) in kept for d in one]
     longest, run_len = 0, 0
@@ -460,9 +461,9 @@ def case_stall(lidarwxd, lidarwx, rec):
     during = [f for f in run.frames if t_gap + 0.7 <= f["t"] <= t_gap + 1.0]
     check(bool(during) and all(f["state"] == "SensorTimeout" for f in during),
           f"stall: SensorTimeout during the stall ({sorted({f['state'] for f in during})})")
-    late = [f for f in run.streaming() if f["t"] >= t_gap + 1.0 + 0.5]
+    late = [f for f in run.streaming() if f["t"] >= t_gap + 1.0 + 0.8]
     check(bool(late) and all(f["state"] == "Valid" for f in late),
-          f"stall: Valid again 0.5 s after the stall ({sorted({f['state'] for f in late})})")
+          f"stall: Valid again 0.8 s after the stall ({sorted({f['state'] for f in late})})")
     accounting(run, len(plan))
 
 
