@@ -188,6 +188,11 @@ if(NOT CMAKE_CROSSCOMPILING)
               ${CMAKE_CURRENT_BINARY_DIR}/regenerated_models)
     set_tests_properties(models_regenerate_byte_for_byte PROPERTIES TIMEOUT 1800)
   endif()
+  # lidarwx convert: every input format round-trips, sequences, a real HDL-32E revolution,
+  # one-line errors (docs/convert.md).
+  add_test(NAME convert_cli_tests
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_convert.py
+            $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR})
   # lidarwx replay into a loopback socket: content, order, timing ratios.
   add_test(NAME replay_cli_tests
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_replay.py

@@ -14,7 +14,8 @@ add_executable(lidarwx
   lidarwx/cmd_classify.cpp
   lidarwx/cmd_model_header.cpp
   lidarwx/default_models.cpp
-  lidarwx/cmd_replay.cpp)
+  lidarwx/cmd_replay.cpp
+  lidarwx/cmd_convert.cpp)
 target_include_directories(lidarwx PRIVATE ${CLI11_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/lidarwx)
 target_link_libraries(lidarwx PRIVATE lidarwx_sim lidarwx_linux lidarwx_device)
 if(TARGET lidarwx_train)

@@ -19,5 +19,6 @@ Command add_eval_command(CLI::App& app);
 Command add_classify_command(CLI::App& app);
 Command add_model_header_command(CLI::App& app);
 Command add_replay_command(CLI::App& app);
+Command add_convert_command(CLI::App& app);
 
 }  // namespace lidarwx::cli

@@ -8,7 +8,7 @@
 
 int main(int argc, char** argv) {
   using lidarwx::cli::Command;
-  CLI::App app{"lidarwx: decode VLP-16 recordings, compute their weather features, simulate weather, train, evaluate and run the weather model, replay recordings over UDP"};
+  CLI::App app{"lidarwx: decode VLP-16 recordings, compute their weather features, simulate weather, convert other sensors' point clouds, train, evaluate and run the weather model, replay recordings over UDP"};
   app.require_subcommand(1);
   const std::pair<const char*, Command (*)(CLI::App&)> subcommands[] = {
       {"decode", lidarwx::cli::add_decode_command},
@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
       {"classify", lidarwx::cli::add_classify_command},
       {"model-header", lidarwx::cli::add_model_header_command},
       {"replay", lidarwx::cli::add_replay_command},
+      {"convert", lidarwx::cli::add_convert_command},
 #ifdef LIDARWX_HAVE_TRAINER
       {"train", lidarwx::cli::add_train_command},
       {"eval", lidarwx::cli::add_eval_command},
