@@ -229,6 +229,10 @@ with tempfile.TemporaryDirectory() as tmp:
         if not any(abs((a - az + 180) % 360 - 180) <= 0.115 and abs(r - dist) <= 0.006 and
                    i == int(row["intensity"]) for a, r, i in by_beam[beam]):
             misses += 1
+    # The HDL-32E recorded strongest returns only: one echo per firing, so every dual pair
+    # must be identical (echo 3). A second echo would be a neighbouring source firing.
+    check("HDL-32E: a single-return source gives identical dual pairs, no invented echoes",
+          rows and {r["echo"] for r in rows} == {"3"}, sorted({r["echo"] for r in rows}))
     eligible = sum(len(by_beam[min(HDL32E_ELEVATION, key=lambda e: abs(e - v))])
                    for v in range(-15, 12, 2))
     check("HDL-32E: every return is a source point of the nearest beam, nothing invented",
