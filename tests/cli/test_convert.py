@@ -22,11 +22,9 @@ results = []
 VLP16_ELEVATION = [-15, 1, -13, 3, -11, 5, -9, 7, -7, 9, -5, 11, -3, 13, -1, 15]
 VLP16_OFFSET = [0.0112, -0.0007, 0.0097, -0.0022, 0.0081, -0.0037, 0.0066, -0.0051, 0.0051,
                 -0.0066, 0.0037, -0.0081, 0.0022, -0.0097, 0.0007, -0.0112]
-# HDL-32E lasers in packet order (its manual): elevation (deg); no vertical offsets.
-HDL32E_ELEVATION = [-30.67, -9.33, -29.33, -8.00, -28.00, -6.67, -26.67, -5.33, -25.33, -4.00,
-                    -24.00, -2.67, -22.67, -1.33, -21.33, 0.00, -20.00, 1.33, -18.67, 2.67,
-                    -17.33, 4.00, -16.00, 5.33, -14.67, 6.67, -13.33, 8.00, -12.00, 9.33,
-                    -10.67, 10.67]
+TOOLS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools")
+sys.path.insert(0, TOOLS)
+from hdl32e_to_clouds import HDL32E_ELEVATION, hdl32e_points  # noqa: E402
 
 
 def run(*args):
@@ -189,22 +187,15 @@ with tempfile.TemporaryDirectory() as tmp:
           "intensity 0..255 -> 0..255 (auto)" in run(
               "convert", os.path.join(tmp, "cloud.csv"), "--out", out).stderr)
 
-    # A real HDL-32E revolution (252 deg of it), decoded here with the HDL-32E's own geometry.
-    hdl = open(os.path.join(DATA, "rustlidar_hdl32e_first120.pcap"), "rb").read()
-    source = []
-    pos = 24
-    while pos + 16 <= len(hdl):
-        incl = struct.unpack_from("<I", hdl, pos + 8)[0]
-        payload = hdl[pos + 16 + 42:pos + 16 + incl]
-        pos += 16 + incl
-        if len(payload) != 1206:
-            continue  # position packets
-        for b in range(12):
-            az = struct.unpack_from("<H", payload, 100 * b + 2)[0] / 100.0
-            for k in range(32):
-                raw, inten = struct.unpack_from("<HB", payload, 100 * b + 4 + 3 * k)
-                if raw:
-                    source.append((raw * 0.002, az, HDL32E_ELEVATION[k], inten))
+    # A real HDL-32E revolution (252 deg of it), decoded with the HDL-32E's own geometry by
+    # tools/hdl32e_to_clouds.py (the library does not decode HDL-32E data).
+    hdl_pcap = os.path.join(DATA, "rustlidar_hdl32e_first120.pcap")
+    source = []  # (range, azimuth, elevation, intensity)
+    for az, points in hdl32e_points(hdl_pcap):
+        for x, y, z, inten, ring in points:
+            source.append((math.sqrt(x * x + y * y + z * z), az, HDL32E_ELEVATION[ring], inten))
+    check("HDL-32E: the recording decodes to 32 beams", len({e for _, _, e, _ in source}) == 32,
+          len(source))
     hdl_csv = os.path.join(tmp, "hdl32e.csv")
     write_csv(hdl_csv, [(*point(r, a, e), i) for r, a, e, i in source])
     hdl_bin = os.path.join(tmp, "hdl32e.bin")
@@ -226,7 +217,8 @@ with tempfile.TemporaryDirectory() as tmp:
         el = float(row["elevation"])
         beam = min(HDL32E_ELEVATION, key=lambda e: abs(e - el))
         az, dist = float(row["azimuth"]), float(row["distance"])
-        if not any(abs((a - az + 180) % 360 - 180) <= 0.115 and abs(r - dist) <= 0.006 and
+        # 0.125 deg: a spare point fills an empty neighbouring firing up to 0.55 of a gap away.
+        if not any(abs((a - az + 180) % 360 - 180) <= 0.125 and abs(r - dist) <= 0.006 and
                    i == int(row["intensity"]) for a, r, i in by_beam[beam]):
             misses += 1
     # The HDL-32E recorded strongest returns only: one echo per firing, so every dual pair
@@ -247,6 +239,23 @@ with tempfile.TemporaryDirectory() as tmp:
     check("HDL-32E: KITTI .bin (reflectance 0..1) and CSV (0..255) give the same packets",
           run("convert", hdl_bin, "--out", out + ".bin.pcap").returncode == 0 and
           open(out + ".bin.pcap", "rb").read() == open(out, "rb").read())
+    # The script's own output: one partial revolution (the file holds no cut at 180 deg)
+    # that converts like the test's cloud. Not to the same bytes: the script writes 0.1 mm
+    # text, and a point exactly halfway between two firings (both azimuths whole
+    # centi-degrees) goes to either, so a few firings differ.
+    clouds = os.path.join(tmp, "hdl_clouds")
+    tool = subprocess.run([sys.executable, os.path.join(TOOLS, "hdl32e_to_clouds.py"), hdl_pcap,
+                           clouds, "--partial"], capture_output=True, text=True)
+    proc = run("convert", clouds, "--out", out + ".tool.pcap")
+    _, tool_rows = decode(out + ".tool.pcap")
+    check("tools/hdl32e_to_clouds.py --partial: one cloud, converting to the same returns",
+          tool.returncode == 0 and os.listdir(clouds) == ["000000.csv"] and
+          abs(len(tool_rows) - len(rows)) <= len(rows) // 200, (tool.stderr, proc.stderr,
+                                                                len(tool_rows), len(rows)))
+    none = subprocess.run([sys.executable, os.path.join(TOOLS, "hdl32e_to_clouds.py"), hdl_pcap,
+                           os.path.join(tmp, "hdl_none")], capture_output=True, text=True)
+    check("tools/hdl32e_to_clouds.py without --partial: no complete revolution in 252 deg",
+          none.returncode == 0 and "0 revolutions" in none.stdout, none.stdout + none.stderr)
     cls = run("classify", out)
     check("HDL-32E: classify reads the converted recording",
           cls.returncode == 0 and len(cls.stdout.splitlines()) >= 2, cls.stderr)

@@ -126,6 +126,31 @@ TEST(CloudResampler, AFiringKeepsOneSourceBeamAndItsPointNearestInAzimuth) {
   EXPECT_EQ(s.other_beam, 2U);
 }
 
+TEST(CloudResampler, ASparePointOfTheBeamFillsAnEmptyNeighbouringFiring) {
+  // Two neighbouring firings of the +3 laser, found by probing.
+  const double a1 = resample({{at(8.0, 90.0, 3.0, 20.0)}}).at(0).azimuth_deg;
+  const double a2 = resample({{at(8.0, a1 + 0.2, 3.0, 20.0)}}).at(0).azimuth_deg;
+  ASSERT_GT(a2, a1);
+  const double gap = a2 - a1;
+  // A point on the first firing and one of the same beam just short of halfway: both are
+  // nearest to the first firing, and the second one fills the empty second firing.
+  ResampleStats s;
+  std::vector<Echo> echoes =
+      resample({{at(8.0, a1, 3.0, 20.0), at(9.0, a1 + 0.49 * gap, 3.0, 20.0)}}, {}, &s);
+  ASSERT_EQ(echoes.size(), 2U);
+  EXPECT_EQ(s.filled, 1U);
+  EXPECT_DOUBLE_EQ(echoes[1].azimuth_deg, a2);
+  EXPECT_NEAR(echoes[1].range_m, 9.0, 0.012);
+  // Not when the spare point is far from the empty firing (0.7 of the gap), nor when it
+  // belongs to another source beam (0.4 deg off the kept one).
+  s = {};
+  echoes = resample({{at(8.0, a1, 3.0, 20.0), at(9.0, a1 + 0.3 * gap, 3.0, 20.0)}}, {}, &s);
+  EXPECT_EQ(echoes.size(), 1U);
+  EXPECT_EQ(s.other_beam, 1U);
+  echoes = resample({{at(8.0, a1, 2.9, 20.0), at(9.0, a1 + 0.49 * gap, 3.3, 20.0)}});
+  EXPECT_EQ(echoes.size(), 1U);
+}
+
 TEST(CloudResampler, EchoesOfOneRayBecomeADualPairStrongestAndLast) {
   // A dual-return input: two echoes on one ray (a near bright one and a far dim one) and a
   // single echo elsewhere. Dual output: last = the far echo, strongest = the near one; the

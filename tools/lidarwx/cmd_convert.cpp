@@ -97,6 +97,10 @@ Command add_convert_command(CLI::App& app) {
       }
     }
     std::string error;
+    if (!sim::validate(config, &error)) {  // the options first: a usage error exits 2
+      std::fprintf(stderr, "lidarwx convert: %s\n", error.c_str());
+      return 2;
+    }
     std::vector<std::string> files;
     if (!sim::list_cloud_files(a->inputs, &files, &error)) {
       return fail(error);
@@ -107,10 +111,6 @@ Command add_convert_command(CLI::App& app) {
     }
     if (auto_intensity) {
       config.intensity_max = sim::default_intensity_max(cloud);
-    }
-    if (!sim::validate(config, &error)) {
-      std::fprintf(stderr, "lidarwx convert: %s\n", error.c_str());
-      return 2;
     }
     sim::PcapWriter pcap;
     if (!pcap.open(a->out, &error)) {
@@ -147,13 +147,14 @@ Command add_convert_command(CLI::App& app) {
       return fail(error);
     }
     std::fprintf(stderr,
-                 "%s: %llu packets (%s), %u frames at %.0f rpm from %zu files; points: %zu read, "
-                 "%zu kept, %zu between beams (tolerance %.2f deg), %zu out of range, %zu in a "
-                 "firing kept for another beam, %zu non-finite; intensity 0..%g -> 0..255 (%s), "
+                 "%s: %llu packets (%s), %u complete frames at %.0f rpm from %zu files; points: %zu read, "
+                 "%zu kept (%zu of them in an empty neighbouring firing), %zu between beams "
+                 "(tolerance %.2f deg), %zu out of range, %zu in a firing kept for another beam, "
+                 "%zu non-finite; intensity 0..%g -> 0..255 (%s), "
                  "%zu clamped\n",
                  a->out.c_str(), static_cast<unsigned long long>(packets.packets()),
                  a->return_mode.c_str(), resampler.frames(), config.rpm, files.size(),
-                 total.points, total.kept, total.between_beams, config.elevation_tolerance_deg,
+                 total.points, total.kept, total.filled, total.between_beams, config.elevation_tolerance_deg,
                  total.out_of_range, total.other_beam + total.echoes_overflow, non_finite,
                  config.intensity_max, auto_intensity ? "auto" : "given", total.intensity_clamped);
     return 0;

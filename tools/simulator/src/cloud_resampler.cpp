@@ -21,6 +21,10 @@ constexpr double kSameBeamDeg = 0.05;
 /// (dual- or multi-return inputs); any other point of the cell is a neighbouring firing.
 constexpr double kSameRayDeg = 0.01;
 
+/// A spare point moves to an empty neighbouring firing only this near to it, as a
+/// fraction of the gap between the two firings (0.55: halfway, plus rounding).
+constexpr double kFillFractionOfGap = 0.55;
+
 long long floor_mod(long long a, long long m) { return ((a % m) + m) % m; }
 
 double laser_offset_m(std::size_t laser) {
@@ -48,6 +52,33 @@ struct Candidate {
   double elevation_deg;  ///< from the laser's own origin
 };
 
+bool same_ray(const Candidate& a, const Candidate& b) {
+  return std::fabs(a.azimuth_cdeg - b.azimuth_cdeg) <= kSameRayDeg * 100.0 &&
+         std::fabs(a.elevation_deg - b.elevation_deg) <= kSameRayDeg;
+}
+
+/// Index of the point a firing keeps: of the source beam nearest in elevation to the laser
+/// (its points within kSameBeamDeg), the one nearest in azimuth to the firing; -1 if none.
+int choose_primary(const std::vector<Candidate>& cell, double firing_cdeg, double laser_el) {
+  if (cell.empty()) {
+    return -1;
+  }
+  const auto by_elevation = [laser_el](const Candidate& a, const Candidate& b) {
+    return std::fabs(a.elevation_deg - laser_el) < std::fabs(b.elevation_deg - laser_el);
+  };
+  const double beam_el = std::min_element(cell.begin(), cell.end(), by_elevation)->elevation_deg;
+  int best = -1;
+  for (std::size_t i = 0; i < cell.size(); ++i) {
+    const Candidate& c = cell[i];
+    if (std::fabs(c.elevation_deg - beam_el) <= kSameBeamDeg &&
+        (best < 0 || std::fabs(c.azimuth_cdeg - firing_cdeg) <
+                         std::fabs(cell[static_cast<std::size_t>(best)].azimuth_cdeg - firing_cdeg))) {
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
 /// One firing of one laser in the frame: where it points and which group record it is.
 struct FiringSlot {
   long long azimuth_cdeg;  ///< unwrapped
@@ -63,6 +94,7 @@ ResampleStats& ResampleStats::operator+=(const ResampleStats& o) {
   between_beams += o.between_beams;
   out_of_range += o.out_of_range;
   other_beam += o.other_beam;
+  filled += o.filled;
   echoes_overflow += o.echoes_overflow;
   intensity_clamped += o.intensity_clamped;
   return *this;
@@ -232,31 +264,63 @@ bool CloudResampler::add_frame(const std::vector<CloudPoint>& points, ResampleSt
   // that ray's echoes. A VLP-16 firing sees one beam's worth of the scene; mixing beams or
   // neighbouring source firings would invent dual returns and isolated points.
   for (std::size_t laser = 0; laser < vlp16::kLasers; ++laser) {
-    const double target_el = laser_elevation_deg(laser);
-    for (std::size_t i = 0; i < cells[laser].size(); ++i) {
-      const std::vector<Candidate>& cell = cells[laser][i];
-      if (cell.empty()) {
+    std::vector<std::vector<Candidate>>& row = cells[laser];
+    const std::vector<FiringSlot>& list = slots[laser];
+    std::vector<int> primary(row.size());
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      primary[i] = choose_primary(row[i], static_cast<double>(list[i].azimuth_cdeg),
+                                  laser_elevation_deg(laser));
+    }
+    // A source beam that fires slightly faster than the VLP-16 leaves some firings with two
+    // points of the beam and a neighbour with none (firing azimuths are whole centi-
+    // degrees, so their gaps vary). The spare point goes to the empty neighbour when it
+    // lies between the two, not much past halfway: what that firing would have seen.
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (!row[i].empty()) {
         continue;
       }
-      const FiringSlot& slot = slots[laser][i];
-      const auto by_elevation = [target_el](const Candidate& a, const Candidate& b) {
-        return std::fabs(a.elevation_deg - target_el) < std::fabs(b.elevation_deg - target_el);
-      };
-      const double beam_el = std::min_element(cell.begin(), cell.end(), by_elevation)->elevation_deg;
-      const Candidate* primary = nullptr;
-      for (const Candidate& c : cell) {
-        if (std::fabs(c.elevation_deg - beam_el) <= kSameBeamDeg &&
-            (primary == nullptr ||
-             std::fabs(c.azimuth_cdeg - static_cast<double>(slot.azimuth_cdeg)) <
-                 std::fabs(primary->azimuth_cdeg - static_cast<double>(slot.azimuth_cdeg)))) {
-          primary = &c;
+      const double az = static_cast<double>(list[i].azimuth_cdeg);
+      std::size_t from = 0;
+      std::size_t best = 0;
+      double best_d = 0.0;
+      for (const std::size_t j : {i - 1, i + 1}) {
+        if (j >= row.size() || primary[j] < 0) {
+          continue;  // i - 1 wraps to SIZE_MAX at i == 0
+        }
+        const double gap = static_cast<double>(list[j].azimuth_cdeg) - az;
+        const Candidate& p = row[j][static_cast<std::size_t>(primary[j])];
+        for (std::size_t c = 0; c < row[j].size(); ++c) {
+          const Candidate& q = row[j][c];
+          const double d = std::fabs(q.azimuth_cdeg - az);
+          const bool between = (q.azimuth_cdeg - az) * gap > 0.0;
+          if (static_cast<int>(c) != primary[j] && between &&
+              d <= kFillFractionOfGap * std::fabs(gap) &&
+              std::fabs(q.elevation_deg - p.elevation_deg) <= kSameBeamDeg &&
+              !same_ray(q, p) && (best_d == 0.0 || d < best_d)) {
+            from = j;
+            best = c;
+            best_d = d;
+          }
         }
       }
-      Firing& firing = groups[slot.group].firings[slot.record];
-      for (const Candidate& c : cell) {
-        const bool same_ray = std::fabs(c.azimuth_cdeg - primary->azimuth_cdeg) <= kSameRayDeg * 100.0 &&
-                              std::fabs(c.elevation_deg - primary->elevation_deg) <= kSameRayDeg;
-        if (!same_ray) {
+      if (best_d > 0.0) {
+        row[i].push_back(row[from][best]);
+        row[from].erase(row[from].begin() + static_cast<std::ptrdiff_t>(best));
+        if (static_cast<int>(best) < primary[from]) {
+          --primary[from];
+        }
+        primary[i] = 0;
+        ++s.filled;
+      }
+    }
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (primary[i] < 0) {
+        continue;
+      }
+      const Candidate& p = row[i][static_cast<std::size_t>(primary[i])];
+      Firing& firing = groups[list[i].group].firings[list[i].record];
+      for (const Candidate& c : row[i]) {
+        if (!same_ray(c, p)) {
           ++s.other_beam;
         } else if (firing.add(target_echo(c.range_m, c.intensity_byte))) {
           ++s.kept;

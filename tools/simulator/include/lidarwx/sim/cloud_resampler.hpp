@@ -55,6 +55,8 @@ struct ResampleStats {
   std::size_t between_beams = 0;   ///< farther than the tolerance from every VLP-16 laser
   std::size_t out_of_range = 0;    ///< nearer than min_range_m or beyond max_range_m
   std::size_t other_beam = 0;      ///< in a firing another source beam or ray was kept for
+  /// Kept in an empty neighbouring firing: a spare point of the beam, about halfway between.
+  std::size_t filled = 0;
   std::size_t echoes_overflow = 0;  ///< more than kMaxEchoesPerFiring echoes of one ray
   std::size_t intensity_clamped = 0;  ///< intensity above intensity_max (written as 255)
 
