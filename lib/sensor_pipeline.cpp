@@ -97,6 +97,7 @@ Status SensorPipeline::configure(const PipelineConfig& config) {
     held_order_[i] = i;
   }
   held_count_ = 0;
+  resync_pending_ = false;
   completed_count_ = 0;
   return Status::ok;
 }
@@ -398,6 +399,7 @@ void SensorPipeline::decode(const std::uint8_t* data, const vlp16::PacketLayout&
     have_sequence_ = false;
     have_packet_ = false;
     decoded_timeline_ = timeline;
+    resync_pending_ = true;
   }
   if (timeline == timeline_) {
     floor_us_ = layout.timestamp_us;
@@ -461,6 +463,8 @@ void SensorPipeline::start_frame(bool begun_at_cut) {
   frame_.index = next_frame_index_;
   next_frame_index_ += 1U;
   frame_.begun_at_cut = begun_at_cut;
+  frame_.begun_at_resync = resync_pending_;
+  resync_pending_ = false;
   frame_.start_time_us = packet_time_us_;
   frame_.end_time_us = packet_time_us_;
   frame_.packets = 1U;

@@ -71,8 +71,8 @@ void StatusTracker::note_packet(MonotonicUs receive_time_us) {
 }
 
 void StatusTracker::note_frame(const FrameInfo& info, const WeatherDecision* decision) {
-  if (info.index == 0U && !info.begun_at_cut) {
-    return;  // the partial revolution every stream starts with says nothing about quality
+  if (!info.begun_at_cut && (info.index == 0U || info.begun_at_resync)) {
+    return;  // the partial revolution a stream or a new timeline starts with is no evidence
   }
   if (recovering_) {
     if (!info.complete) {

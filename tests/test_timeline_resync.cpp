@@ -138,6 +138,12 @@ TEST_P(Timeline, AJumpBackOrFarForwardMidFrameCostsAtMostOneCompleteFrame) {
     EXPECT_EQ(p.counters().timeline_resyncs, 1U) << "shift " << shift;
     EXPECT_EQ(p.counters().missing_packets, 0U) << "shift " << shift;
     EXPECT_EQ(p.counters().timestamp_regressions, kResyncPackets - 1U) << "shift " << shift;
+    // The new timeline's first frame is a partial revolution, flagged for the tracker.
+    const auto resync_started = std::count_if(out.frames.begin(), out.frames.end(),
+                                              [](const FrameResult& f) {
+                                                return f.info.begun_at_resync;
+                                              });
+    EXPECT_EQ(resync_started, 1) << "shift " << shift;
   }
 }
 
@@ -280,14 +286,20 @@ TEST(PacketClassification, UnknownProductBytesAreCountedAndStillDecodedAsTheSens
 }
 
 // The device task: a looped replay with a late packet keeps the sensor alive (no
-// SensorTimeout while data arrives), keeps classifying, and diagnostics page 5 carries
-// the resyncs and the reordered packet.
-TEST(TimelineInCyclicTask, ALoopedReplayKeepsClassifyingAndPage5ReportsResyncsAndReorders) {
+// SensorTimeout while data arrives), stays Valid, keeps classifying, and diagnostics
+// page 5 carries the resyncs and the reordered packet.
+TEST(TimelineInCyclicTask, ALoopedReplayStaysValidAndPage5ReportsResyncsAndReorders) {
+  // 16 revolutions of a clear scene (15 m, clear for one_feature_model()) per pass: the
+  // quality window (8 frames) then sees one incomplete frame per loop. (The 5 revolutions
+  // of the einride recording would put 2 loops in one window: DegradedInput, rightly.)
+  test::StreamSpec spec;
+  const std::vector<Packet> pass_packets =
+      test::make_stream(spec, 1200, test::uniform_filler(spec.mode, {7500, 50}, {7500, 50}));
   std::vector<Packet> packets;
   std::vector<MonotonicUs> times;
   constexpr MonotonicUs kStart = 5000000;
   for (int pass = 0; pass < 3; ++pass) {
-    packets.insert(packets.end(), recording().begin(), recording().end());
+    packets.insert(packets.end(), pass_packets.begin(), pass_packets.end());
   }
   std::swap(packets[100], packets[101]);
   for (std::size_t i = 0; i < packets.size(); ++i) {
@@ -301,21 +313,31 @@ TEST(TimelineInCyclicTask, ALoopedReplayKeepsClassifyingAndPage5ReportsResyncsAn
   const LinearWeatherModel model = test::one_feature_model();
   ASSERT_EQ(task.configure(config, &model, test::one_feature_identity()), Status::ok);
   std::vector<std::uint32_t> classified_at_pass_end;
+  int timeout_steps = 0;
+  int degraded_after_valid = 0;
+  bool was_valid = false;
   // On past the last packet, so that a faults page goes out after the second resync.
   for (MonotonicUs now = kStart; now <= times.back() + 700000; now += 10000) {
     source.set_now(now);
     sink.set_now(now);
     (void)task.step(now, source, sink);
-    if (now <= times.back()) {
-      EXPECT_NE(task.status().state, SystemState::sensor_timeout) << "at " << now - kStart;
+    if (now <= times.back() && task.status().state == SystemState::sensor_timeout) {
+      ++timeout_steps;  // while packets keep coming
     }
-    while (classified_at_pass_end.size() < source.consumed() / 400U) {
+    was_valid = was_valid || task.status().state == SystemState::valid;
+    if (now <= times.back() && was_valid && task.status().state != SystemState::valid) {
+      ++degraded_after_valid;  // a loop costs one incomplete frame: not DegradedInput
+    }
+    while (classified_at_pass_end.size() < source.consumed() / pass_packets.size()) {
       classified_at_pass_end.push_back(task.counters().frames_classified);
     }
   }
+  EXPECT_EQ(timeout_steps, 0);
+  EXPECT_TRUE(was_valid);
+  EXPECT_EQ(degraded_after_valid, 0);
   ASSERT_EQ(classified_at_pass_end.size(), 3U);
-  EXPECT_GE(classified_at_pass_end[1] - classified_at_pass_end[0], 3U);  // pass 2
-  EXPECT_GE(classified_at_pass_end[2] - classified_at_pass_end[1], 3U);  // pass 3
+  EXPECT_GE(classified_at_pass_end[1] - classified_at_pass_end[0], 14U);  // pass 2
+  EXPECT_GE(classified_at_pass_end[2] - classified_at_pass_end[1], 14U);  // pass 3
   EXPECT_EQ(task.decode_counters().timeline_resyncs, 2U);
   EXPECT_EQ(task.decode_counters().reordered_packets, 1U);
   DiagnosticCounters sent;

@@ -107,6 +107,8 @@ struct FrameInfo {
   std::uint32_t missing_packets = 0;  ///< inferred from timestamp gaps inside the frame
   std::uint32_t coverage_cdeg = 0;    ///< azimuth swept without gaps, 0..36000
   bool begun_at_cut = false;          ///< false for the first, partial revolution
+  /// First frame of a new timeline (after a resync): a partial revolution like frame 0.
+  bool begun_at_resync = false;
   bool ended_at_cut = false;          ///< false when flushed or forced
   bool overlong = false;              ///< closed by max_packets_per_frame
   bool complete = false;              ///< both cuts seen, full coverage, nothing missing
@@ -239,6 +241,7 @@ class SensorPipeline {
   std::array<std::uint8_t, kMaxReorderDepth> held_order_{};
   std::uint8_t held_count_ = 0;
   bool decoded_now_ = false;  ///< a packet was decoded in this call
+  bool resync_pending_ = false;  ///< the next frame starts a new timeline
 
   // Output of the current call.
   std::array<FrameResult, 2> completed_{};

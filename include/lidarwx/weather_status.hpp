@@ -105,7 +105,8 @@ class StatusTracker {
 
   /// A frame closed by the pipeline, with its classification (null: not classified).
   /// Complete frames with a decision are evidence; every frame enters the quality window
-  /// (except the first, partial revolution of the stream and frames while timed out).
+  /// (except the first, partial revolution of the stream or of a new timeline
+  /// (FrameInfo::begun_at_resync), and frames while timed out).
   void note_frame(const FrameInfo& info, const WeatherDecision* decision);
 
   /// Re-evaluates the time-out and the state at `now`. Call once per cycle.
