@@ -77,8 +77,8 @@ void StatusTracker::note_frame(const FrameInfo& info, const WeatherDecision* dec
       return;  // begun before the outage (or the stream's first, partial revolution)
     }
   }
-  if (info.index == 0U && !info.begun_at_cut) {
-    return;  // the partial revolution every stream starts with says nothing about quality
+  if (!info.begun_at_cut && (info.index == 0U || info.begun_at_resync)) {
+    return;  // the partial revolution a stream or a new timeline starts with is no evidence
   }
   WindowEntry& entry = window_[window_next_];
   entry.packets = saturate16(info.packets);
