@@ -89,7 +89,8 @@ struct StatusTrackerConfig {
   std::uint16_t degraded_loss_permille = 50;  ///< 0..999
   /// An incomplete whole revolution is still evidence when at most this permille of its
   /// packets is missing and of its azimuth is uncovered. 0..999; 0: complete frames only.
-  /// 20: one lost packet per revolution at 600 rpm (1 of 76 packets, 5.0 of 360 deg).
+  /// 20 at 600 rpm: one lost packet per revolution in single-return mode (1 of 76, a
+  /// 5.2 deg gap: 14 permille), two in dual mode (2 of 151, 14 permille); docs/can.md.
   std::uint16_t evidence_max_loss_permille = 20;
 };
 
