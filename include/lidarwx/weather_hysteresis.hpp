@@ -72,7 +72,7 @@ class WeatherHysteresis {
   bool has_class() const { return has_class_; }
   /// The reported class; clear (meaningless) while has_class() is false.
   WeatherClass reported() const { return reported_; }
-  /// Evidence counter of a class (0 for the reported class).
+  /// Evidence counter of a class (0 for the reported class, once there is one).
   std::uint8_t evidence(WeatherClass cls) const {
     return counters_[static_cast<std::size_t>(cls)];
   }
