@@ -3,7 +3,7 @@
 # Then vcan0 goes down for a second: the CAN output fails (ENETDOWN), the candump log beside
 # it goes on and carries diagnostics page 5 OutputFaults bit 0; one line when it starts
 # failing, one when it works again (docs/daemon.md, "Failing outputs").
-lidarwxd_static --can vcan0 --candump-log /tmp/vcan.log --udp 127.0.0.1:2368 --return-mode strongest --max-runtime-s 12 --quiet 2>daemon.err &
+lidarwxd_static --can vcan0 --candump-log /tmp/vcan.log --udp 127.0.0.1:2368 --return-mode strongest --max-runtime-s 40 --quiet 2>daemon.err &
 daemon=$!
 sleep 0.5
 can_status_reader vcan0 6 20 &
