@@ -20,7 +20,8 @@ add_library(lidarwx_linux_io STATIC
   src/socketcan_sink.cpp
   src/candump_log_sink.cpp
   src/cyclic_executive.cpp
-  src/model_file.cpp)
+  src/model_file.cpp
+  src/read_file.cpp)
 add_library(lidarwx::linux_io ALIAS lidarwx_linux_io)
 target_include_directories(lidarwx_linux_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

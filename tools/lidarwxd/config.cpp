@@ -2,24 +2,24 @@
 #include "config.hpp"
 
 #include <arpa/inet.h>
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <string_view>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "lidarwx/linux/read_file.hpp"
+
 namespace lidarwx::daemon {
 
 namespace {
+
+// A configuration is a few hundred bytes; a larger file is not one (and is not read whole).
+constexpr std::size_t kMaxConfigBytes = 1 << 20;
 
 bool is_ip_literal(const std::string& text) {
   in6_addr a6{};
@@ -136,47 +136,13 @@ bool parse_address_port(const std::string& text, std::string* address, std::uint
   return true;
 }
 
-namespace {
-
-// The whole file; false with *error = "PATH: reason" (toml++ reads a directory as an empty
-// document and blames a missing file on "line 0").
-bool read_text_file(const std::string& path, std::string* text, std::string* error) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  struct stat st {};
-  if (fd < 0 || ::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
-    const int e = fd >= 0 && S_ISDIR(st.st_mode) ? EISDIR : errno;
-    if (fd >= 0) {
-      ::close(fd);
-    }
-    *error = path + (e == EISDIR ? std::string(": is a directory, not a configuration file")
-                                 : ": cannot open: " + std::string(std::strerror(e)));
-    return false;
-  }
-  char chunk[4096];
-  for (;;) {
-    const ssize_t n = ::read(fd, chunk, sizeof chunk);
-    if (n < 0 && errno == EINTR) {
-      continue;
-    }
-    if (n < 0) {
-      *error = path + ": cannot read: " + std::strerror(errno);
-      ::close(fd);
-      return false;
-    }
-    if (n == 0) {
-      break;
-    }
-    text->append(chunk, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-  return true;
-}
-
-}  // namespace
-
 bool load_config_file(const std::string& path, DaemonConfig* config, std::string* error) {
   std::string text;
-  if (!read_text_file(path, &text, error)) {
+  if (!host::read_small_file(path, kMaxConfigBytes + 1, "configuration file", &text, error)) {
+    return false;
+  }
+  if (text.size() > kMaxConfigBytes) {
+    *error = path + ": larger than 1 MiB, not a configuration file";
     return false;
   }
   toml::table t;

@@ -1,54 +1,22 @@
 #include "lidarwx/linux/model_file.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
+#include "lidarwx/linux/read_file.hpp"
 
 namespace lidarwx::host {
 
 bool read_model_bytes(const std::string& path, std::vector<std::uint8_t>* bytes,
                       std::string* error) {
-  auto fail = [&](const std::string& why) {
-    *error = path + ": " + why;
+  // A model has kModelFileSize bytes: read one more so a longer file is "too long", never
+  // the whole of a mistaken multi-gigabyte path.
+  std::string text;
+  if (!read_small_file(path, kModelFileSize + 1, "model file", &text, error)) {
     return false;
-  };
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    return fail(std::strerror(errno));
   }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
-    const int e = S_ISDIR(st.st_mode) ? EISDIR : errno;
-    ::close(fd);
-    return fail(e == EISDIR ? "is a directory, not a model file" : std::strerror(e));
+  if (text.empty()) {
+    *error = path + ": empty file, not a model";
+    return false;
   }
-  // A model has kModelFileSize bytes: read a little more so a longer file is "too long",
-  // never the whole of a mistaken multi-gigabyte path.
-  bytes->assign(kModelFileSize + 1, 0);
-  std::size_t got = 0;
-  while (got < bytes->size()) {
-    const ssize_t n = ::read(fd, bytes->data() + got, bytes->size() - got);
-    if (n < 0 && errno == EINTR) {
-      continue;
-    }
-    if (n < 0) {
-      const int e = errno;
-      ::close(fd);
-      return fail(std::string("cannot read: ") + std::strerror(e));
-    }
-    if (n == 0) {
-      break;
-    }
-    got += static_cast<std::size_t>(n);
-  }
-  ::close(fd);
-  bytes->resize(got);
-  if (got == 0) {
-    return fail("empty file, not a model");
-  }
+  bytes->assign(text.begin(), text.end());
   return true;
 }
 

@@ -11,8 +11,8 @@
 
 namespace lidarwx::host {
 
-/// Reads the whole file. False with *error = "PATH: reason" for a directory, a file that
-/// cannot be opened or read (strerror), an empty file or one far larger than a model.
+/// Reads the whole file (at most one byte more than a model). False with *error =
+/// "PATH: reason" for a directory, a file that cannot be opened or read, an empty file.
 bool read_model_bytes(const std::string& path, std::vector<std::uint8_t>* bytes,
                       std::string* error);
 
