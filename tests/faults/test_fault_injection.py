@@ -135,18 +135,14 @@ class Run:
         return [f for f in self.frames if self.t_first + after <= f["t"] <= self.t_last + 0.05]
 
 
-def run_case(lidarwxd, work, label, plan, extra=(), sources=("127.0.0.1",), settle=0.7,
-             during=None):
+def run_case(lidarwxd, work, label, plan, extra=(), sources=("127.0.0.1",), settle=0.7):
     """Starts the daemon, sends the plan with fault_sender, waits `settle` s (every
     diagnostics page goes out again after the last packet), stops it with SIGINT."""
     d = Daemon(lidarwxd, work, label, extra=extra)
-    t_first, t_last, counts = fs.send(plan, ("127.0.0.1", d.port), sources)
+    t_first, t_last, _ = fs.send(plan, ("127.0.0.1", d.port), sources)
     time.sleep(settle)
-    extra_seen = during(d) if during else None
-    rc, text, c, frames, diag = d.stop()
-    run = Run(label, t_first, t_last, rc, text, c, frames, diag)
-    run.counts, run.extra = counts, extra_seen
-    check(rc == 0, f"{label}: daemon exits 0 on SIGINT (rc {rc})")
+    run = Run(label, t_first, t_last, *d.stop())
+    check(run.rc == 0, f"{label}: daemon exits 0 on SIGINT (rc {run.rc})")
     return run
 
 
@@ -511,16 +507,9 @@ def case_flood(lidarwxd, lidarwx, rec):
     one = rec.clear()
     passes = -(-30000 // len(one))
     plan = fs.speed(fs.loop(one, passes, continuous_stamps=True)[:30000], 10.0)
-    seen = {}
-
-    def measure(d):
-        seen["drops"] = d.kernel_drops()
-        seen["rss1"] = d.rss_kib()
-        seen["alive"] = d.proc.poll() is None
-
     d = Daemon(lidarwxd, rec.work, "flood")
     # Warm-up: one pass at the normal rate, so every buffer is touched before the measurement.
-    warm = fs.loop(one, 1, continuous_stamps=True)[:1500]
+    warm = one[:1500]
     fs.send(warm, ("127.0.0.1", d.port))
     time.sleep(0.3)
     rss0 = d.rss_kib()
@@ -528,9 +517,9 @@ def case_flood(lidarwxd, lidarwx, rec):
     # The flood continues the warm-up's sensor time: one packet period after it.
     plan = [x.copy(payload=fs.with_stamp(x.payload, fs.stamp(x.payload) - shift + 664))
             for x in plan]
-    t_first, t_last, counts = fs.send(plan, ("127.0.0.1", d.port))
+    t_first, t_last, _ = fs.send(plan, ("127.0.0.1", d.port))
     time.sleep(0.7)
-    measure(d)
+    seen = {"drops": d.kernel_drops(), "rss1": d.rss_kib(), "alive": d.proc.poll() is None}
     run = Run("flood", t_first, t_last, *d.stop())
     rate = len(plan) / max(1e-6, t_last - t_first)
     check(seen["alive"] and run.rc == 0,
