@@ -29,6 +29,7 @@ static_assert(LIDARWX_OK == static_cast<int>(lidarwx::Status::ok) &&
                   LIDARWX_UNSUPPORTED == static_cast<int>(lidarwx::Status::unsupported),
               "status codes must mirror lidarwx::Status");
 static_assert(LIDARWX_NO_HOST_TIME == lidarwx::kNoHostTime, "no-host-time sentinel mismatch");
+static_assert(LIDARWX_MAX_REORDER_DEPTH == lidarwx::kMaxReorderDepth, "reorder depth mismatch");
 
 // Via void*: a char* -> T* cast would trip -Wcast-align on strict-alignment targets.
 SensorPipeline* pipeline(lidarwx_sensor_t* s) {
@@ -58,6 +59,16 @@ int lidarwx_sensor_init(lidarwx_sensor_t* sensor) {
     sensor->magic = kMagic;
   }
   return static_cast<int>(status);
+}
+
+int lidarwx_sensor_set_reorder_depth(lidarwx_sensor_t* sensor, unsigned depth) {
+  if (!ready(sensor) || depth > LIDARWX_MAX_REORDER_DEPTH) {
+    return LIDARWX_INVALID_ARGUMENT;
+  }
+  lidarwx::PipelineConfig config = pipeline(sensor)->config();
+  config.reorder_depth = static_cast<std::uint8_t>(depth);
+  sensor->completed = 0U;
+  return static_cast<int>(pipeline(sensor)->configure(config));
 }
 
 unsigned lidarwx_sensor_feed(lidarwx_sensor_t* sensor, const uint8_t* data, size_t size,

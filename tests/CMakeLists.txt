@@ -54,6 +54,8 @@ lidarwx_test(lidarwx_unit_tests
   test_pipeline_config.cpp
   test_weather_model.cpp)
 
+target_link_libraries(lidarwx_unit_tests PRIVATE lidarwx_firmware_shim)  # the C API's window
+
 lidarwx_test(lidarwx_recording_tests
   test_capture_reader.cpp
   test_golden_recordings.cpp

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "lidarwx/cyclic_task.hpp"
+#include "lidarwx/lidarwx_c.h"
 #include "lidarwx/sensor_pipeline.hpp"
 #include "support/cyclic_fakes.hpp"
 #include "support/packet_builder.hpp"
@@ -236,6 +237,29 @@ TEST(ReorderWindow, InOrderStreamsGiveTheSameFramesWithAndWithoutTheWindow) {
   }
   PipelineConfig too_deep = config_with_window(kMaxReorderDepth + 1);
   EXPECT_EQ(validate(too_deep), Status::invalid_argument);
+}
+
+TEST(ReorderWindow, TheCApiSetsTheWindowAndCountsReorderedPackets) {
+  static lidarwx_sensor_t sensor;
+  ASSERT_EQ(lidarwx_sensor_init(&sensor), LIDARWX_OK);
+  EXPECT_EQ(lidarwx_sensor_set_reorder_depth(&sensor, LIDARWX_MAX_REORDER_DEPTH + 1U),
+            LIDARWX_INVALID_ARGUMENT);
+  ASSERT_EQ(lidarwx_sensor_set_reorder_depth(&sensor, 2U), LIDARWX_OK);
+  std::vector<Packet> late = recording();
+  std::swap(late[100], late[101]);
+  unsigned frames = 0;
+  for (const Packet& pk : late) {
+    frames += lidarwx_sensor_feed(&sensor, pk.data(), pk.size(), LIDARWX_NO_HOST_TIME);
+  }
+  for (unsigned n = lidarwx_sensor_flush(&sensor); n > 0U; n = lidarwx_sensor_flush(&sensor)) {
+    frames += n;
+  }
+  lidarwx_counters_t c{};
+  ASSERT_EQ(lidarwx_sensor_counters(&sensor, &c), LIDARWX_OK);
+  EXPECT_EQ(c.reordered_packets, 1U);
+  EXPECT_EQ(c.missing_packets, 0U);
+  EXPECT_EQ(c.data_packets, 400U);
+  EXPECT_EQ(frames, c.frames);
 }
 
 TEST(PacketClassification, A512ByteDatagramIsAPositionPacketOnlyIfItsLayoutChecksOut) {

@@ -64,6 +64,16 @@ typedef struct lidarwx_counters {
 /* Constructs the pipeline with the default configuration. May be called again to reset. */
 int lidarwx_sensor_init(lidarwx_sensor_t* sensor);
 
+/* Largest reorder window (lidarwx::kMaxReorderDepth), in packets. */
+#define LIDARWX_MAX_REORDER_DEPTH 4
+
+/* Reconfigures the pipeline with a reorder window of `depth` packets (0 = off, the
+ * default; docs/frame-assembly.md): a packet up to `depth` slots late is decoded in order,
+ * at `depth` packet periods of latency. Resets all state and counters, like init.
+ * LIDARWX_INVALID_ARGUMENT for depth > LIDARWX_MAX_REORDER_DEPTH or an uninitialised
+ * sensor (left as it was). */
+int lidarwx_sensor_set_reorder_depth(lidarwx_sensor_t* sensor, unsigned depth);
+
 /* Feeds one UDP payload. Returns the number of frames it completed (0..2); read them
  * with lidarwx_sensor_frame before the next feed. Returns 0 if sensor is not initialised. */
 unsigned lidarwx_sensor_feed(lidarwx_sensor_t* sensor, const uint8_t* data, size_t size,
