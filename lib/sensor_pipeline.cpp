@@ -32,9 +32,13 @@ void add_saturating(std::uint32_t& counter, std::uint32_t amount) {
 constexpr std::int64_t kHourUs = vlp16::kMicrosecondsPerHour;
 
 // Microseconds from stamp b to stamp a, in (-30 min, +30 min]: stamps wrap at the hour.
+// Both stamps are below one hour (check_data_packet), so no division is needed.
 std::int64_t stamp_diff_us(std::uint32_t a, std::uint32_t b) {
-  const std::int64_t d = (std::int64_t{a} - std::int64_t{b} + kHourUs) % kHourUs;
-  return d > kHourUs / 2 ? d - kHourUs : d;
+  const std::int64_t d = std::int64_t{a} - std::int64_t{b};
+  if (d > kHourUs / 2) {
+    return d - kHourUs;
+  }
+  return d <= -kHourUs / 2 ? d + kHourUs : d;
 }
 
 // Order of the reorder window: timeline first (a newer timeline comes after every packet of
