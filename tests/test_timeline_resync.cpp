@@ -44,7 +44,8 @@ std::uint32_t stamp(const Packet& p) { return vlp16::packet_timestamp_us(p.data(
 void set_stamp(Packet& p, std::uint32_t us) { vlp16::write_u32(&p[vlp16::kTimestampOffset], us); }
 
 // Packets from `from` on moved by `shift_us` (negative: back), modulo the hour.
-std::vector<Packet> with_jump(std::vector<Packet> packets, std::size_t from, std::int64_t shift_us) {
+std::vector<Packet> with_jump(std::vector<Packet> packets, std::size_t from,
+                              std::int64_t shift_us) {
   for (std::size_t i = from; i < packets.size(); ++i) {
     const std::int64_t t = (std::int64_t{stamp(packets[i])} + shift_us) % kHourUs + kHourUs;
     set_stamp(packets[i], static_cast<std::uint32_t>(t % kHourUs));
@@ -188,7 +189,8 @@ TEST_P(Timeline, AOneSecondGapForwardCountsExactlyItsMissingPackets) {
   EXPECT_GE(complete_frames(out.frames), 1U);
 }
 
-INSTANTIATE_TEST_SUITE_P(ReorderDepth, Timeline, ::testing::Values(std::uint8_t{0}, std::uint8_t{2}),
+INSTANTIATE_TEST_SUITE_P(ReorderDepth, Timeline,
+                         ::testing::Values(std::uint8_t{0}, std::uint8_t{2}),
                          [](const ::testing::TestParamInfo<std::uint8_t>& param) {
                            return "depth" + std::to_string(param.param);
                          });
@@ -229,7 +231,8 @@ TEST(ReorderWindow, InOrderStreamsGiveTheSameFramesWithAndWithoutTheWindow) {
   // Streams ending at every point of a revolution: flush() hands out the held packets'
   // frames too (a cut among the last held packets gives two frames, over two calls).
   for (std::size_t n = 300; n <= 400; ++n) {
-    const std::vector<Packet> head(recording().begin(), recording().begin() + static_cast<std::ptrdiff_t>(n));
+    const std::vector<Packet> head(recording().begin(),
+                                   recording().begin() + static_cast<std::ptrdiff_t>(n));
     SensorPipeline& without = fresh(config_with_window(0));
     const auto expected = test::run_packets(without, head).frames;
     SensorPipeline& with = fresh(config_with_window(kMaxReorderDepth));

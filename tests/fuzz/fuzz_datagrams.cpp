@@ -24,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   config.max_packets_per_frame = static_cast<std::uint16_t>(1U + (selector >> 4U) * 60U);
   config.roi = lidarwx::RoiBox{-200000, 200000, -200000, 200000, -200000, 200000, 0};
   // Bits 5 and 6 share their use with max_packets_per_frame: the reorder window's depth.
-  config.reorder_depth = static_cast<std::uint8_t>((selector >> 5U) % (lidarwx::kMaxReorderDepth + 1U));
+  config.reorder_depth =
+      static_cast<std::uint8_t>((selector >> 5U) % (lidarwx::kMaxReorderDepth + 1U));
   if (pipeline.configure(config) != lidarwx::Status::ok) {
     return 0;
   }
