@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "lidarwx/cyclic_task.hpp"
+#include "lidarwx/lidarwx_c.h"
 #include "lidarwx/sensor_pipeline.hpp"
 #include "support/cyclic_fakes.hpp"
 #include "support/packet_builder.hpp"
@@ -43,7 +44,8 @@ std::uint32_t stamp(const Packet& p) { return vlp16::packet_timestamp_us(p.data(
 void set_stamp(Packet& p, std::uint32_t us) { vlp16::write_u32(&p[vlp16::kTimestampOffset], us); }
 
 // Packets from `from` on moved by `shift_us` (negative: back), modulo the hour.
-std::vector<Packet> with_jump(std::vector<Packet> packets, std::size_t from, std::int64_t shift_us) {
+std::vector<Packet> with_jump(std::vector<Packet> packets, std::size_t from,
+                              std::int64_t shift_us) {
   for (std::size_t i = from; i < packets.size(); ++i) {
     const std::int64_t t = (std::int64_t{stamp(packets[i])} + shift_us) % kHourUs + kHourUs;
     set_stamp(packets[i], static_cast<std::uint32_t>(t % kHourUs));
@@ -187,7 +189,8 @@ TEST_P(Timeline, AOneSecondGapForwardCountsExactlyItsMissingPackets) {
   EXPECT_GE(complete_frames(out.frames), 1U);
 }
 
-INSTANTIATE_TEST_SUITE_P(ReorderDepth, Timeline, ::testing::Values(std::uint8_t{0}, std::uint8_t{2}),
+INSTANTIATE_TEST_SUITE_P(ReorderDepth, Timeline,
+                         ::testing::Values(std::uint8_t{0}, std::uint8_t{2}),
                          [](const ::testing::TestParamInfo<std::uint8_t>& param) {
                            return "depth" + std::to_string(param.param);
                          });
@@ -228,7 +231,8 @@ TEST(ReorderWindow, InOrderStreamsGiveTheSameFramesWithAndWithoutTheWindow) {
   // Streams ending at every point of a revolution: flush() hands out the held packets'
   // frames too (a cut among the last held packets gives two frames, over two calls).
   for (std::size_t n = 300; n <= 400; ++n) {
-    const std::vector<Packet> head(recording().begin(), recording().begin() + static_cast<std::ptrdiff_t>(n));
+    const std::vector<Packet> head(recording().begin(),
+                                   recording().begin() + static_cast<std::ptrdiff_t>(n));
     SensorPipeline& without = fresh(config_with_window(0));
     const auto expected = test::run_packets(without, head).frames;
     SensorPipeline& with = fresh(config_with_window(kMaxReorderDepth));
@@ -236,6 +240,29 @@ TEST(ReorderWindow, InOrderStreamsGiveTheSameFramesWithAndWithoutTheWindow) {
   }
   PipelineConfig too_deep = config_with_window(kMaxReorderDepth + 1);
   EXPECT_EQ(validate(too_deep), Status::invalid_argument);
+}
+
+TEST(ReorderWindow, TheCApiSetsTheWindowAndCountsReorderedPackets) {
+  static lidarwx_sensor_t sensor;
+  ASSERT_EQ(lidarwx_sensor_init(&sensor), LIDARWX_OK);
+  EXPECT_EQ(lidarwx_sensor_set_reorder_depth(&sensor, LIDARWX_MAX_REORDER_DEPTH + 1U),
+            LIDARWX_INVALID_ARGUMENT);
+  ASSERT_EQ(lidarwx_sensor_set_reorder_depth(&sensor, 2U), LIDARWX_OK);
+  std::vector<Packet> late = recording();
+  std::swap(late[100], late[101]);
+  unsigned frames = 0;
+  for (const Packet& pk : late) {
+    frames += lidarwx_sensor_feed(&sensor, pk.data(), pk.size(), LIDARWX_NO_HOST_TIME);
+  }
+  for (unsigned n = lidarwx_sensor_flush(&sensor); n > 0U; n = lidarwx_sensor_flush(&sensor)) {
+    frames += n;
+  }
+  lidarwx_counters_t c{};
+  ASSERT_EQ(lidarwx_sensor_counters(&sensor, &c), LIDARWX_OK);
+  EXPECT_EQ(c.reordered_packets, 1U);
+  EXPECT_EQ(c.missing_packets, 0U);
+  EXPECT_EQ(c.data_packets, 400U);
+  EXPECT_EQ(frames, c.frames);
 }
 
 TEST(PacketClassification, A512ByteDatagramIsAPositionPacketOnlyIfItsLayoutChecksOut) {
