@@ -64,7 +64,8 @@ MonotonicUs next_slot(MonotonicUs due, MonotonicUs cycle, MonotonicUs now,
 Status validate(const CyclicTaskConfig& config) {
   if (validate(config.pipeline) != Status::ok || validate(config.tracker) != Status::ok ||
       validate(config.can) != Status::ok || config.max_datagrams_per_step == 0U ||
-      config.max_datagrams_per_step > kMaxDatagramsPerStepLimit) {
+      config.max_datagrams_per_step > kMaxDatagramsPerStepLimit ||
+      config.reorder_hold_us < 0 || config.reorder_hold_us > 1000000) {
     return Status::invalid_argument;
   }
   return Status::ok;
@@ -241,6 +242,18 @@ StepReport CyclicTask::step(MonotonicUs now, PacketSource& source, CanSink& sink
     }
     for (std::uint8_t k = 0; k < outcome.frames_completed; ++k) {
       handle_frame(pipeline_.completed_frame(k), report);
+    }
+  }
+  // Bounded: each call decodes at least one held packet or returns 0.
+  const std::int64_t received_before =
+      now + config_.host_time_offset_us - config_.reorder_hold_us;
+  for (std::uint8_t k = 0; k <= kMaxReorderDepth; ++k) {
+    const std::uint8_t n = pipeline_.release_held(received_before);
+    if (n == 0U) {
+      break;
+    }
+    for (std::uint8_t i = 0; i < n; ++i) {
+      handle_frame(pipeline_.completed_frame(i), report);
     }
   }
   if (report.datagrams == config_.max_datagrams_per_step) {

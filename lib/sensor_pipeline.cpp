@@ -101,7 +101,7 @@ Status SensorPipeline::configure(const PipelineConfig& config) {
     held_order_[i] = i;
   }
   held_count_ = 0;
-  resync_pending_ = false;
+  seam_pending_ = false;
   completed_count_ = 0;
   return Status::ok;
 }
@@ -395,15 +395,14 @@ DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::
 void SensorPipeline::decode(const std::uint8_t* data, const vlp16::PacketLayout& layout,
                             std::int64_t host_time_us, std::uint32_t timeline) {
   if (timeline != decoded_timeline_) {
-    // A new timeline: the open frame ends here, and neither its azimuths nor its stamps
-    // say anything about the next packet.
-    if (frame_open_) {
-      finish_frame(false);
-    }
-    have_sequence_ = false;
+    // A new timeline: its stamps say nothing about lost packets since the old one, but the
+    // azimuth goes on (a time resync of a running sensor), so the frame stays open and the
+    // cut and coverage logic go on. The first group of this packet that lands in the open
+    // frame marks it as spanning two timelines (never complete, no evidence); a frame that
+    // the cut closes before that stays as it was, so a seam at the cut costs one frame.
     have_packet_ = false;
     decoded_timeline_ = timeline;
-    resync_pending_ = true;
+    seam_pending_ = frame_open_;
   }
   if (timeline == timeline_) {
     floor_us_ = layout.timestamp_us;
@@ -428,6 +427,9 @@ void SensorPipeline::decode(const std::uint8_t* data, const vlp16::PacketLayout&
     start_frame(false);
   }
   frame_.return_mode = layout.mode;
+  if (seam_pending_ && frame_.packets == 1U) {
+    seam_pending_ = false;  // the frame opened by this very packet holds one timeline only
+  }
 
   if (points_ != nullptr) {
     PointVisitor visitor{*this};
@@ -457,6 +459,14 @@ void SensorPipeline::on_group(std::uint16_t azimuth_cdeg) {
       frame_.coverage_cdeg += rel - previous_rel_cdeg_;
     }
   }
+  if (seam_pending_) {
+    // The first group of a new timeline: in the frame that was open, or the first of a
+    // frame the cut above has just begun (which then holds the new timeline only).
+    seam_pending_ = false;
+    if (frame_.packets > 1U) {
+      frame_.spans_timelines = true;
+    }
+  }
   have_sequence_ = true;
   previous_rel_cdeg_ = rel;
 }
@@ -467,8 +477,6 @@ void SensorPipeline::start_frame(bool begun_at_cut) {
   frame_.index = next_frame_index_;
   next_frame_index_ += 1U;
   frame_.begun_at_cut = begun_at_cut;
-  frame_.begun_at_resync = resync_pending_;
-  resync_pending_ = false;
   frame_.start_time_us = packet_time_us_;
   frame_.end_time_us = packet_time_us_;
   frame_.packets = 1U;
@@ -492,7 +500,8 @@ void SensorPipeline::finish_frame(bool ended_at_cut) {
     out.info.coverage_cdeg = kFullTurnCdeg;
   }
   out.info.complete = out.info.begun_at_cut && ended_at_cut && !out.info.overlong &&
-                      out.info.missing_packets == 0U && out.info.coverage_cdeg == kFullTurnCdeg;
+                      !out.info.spans_timelines && out.info.missing_packets == 0U &&
+                      out.info.coverage_cdeg == kFullTurnCdeg;
   out.moments = accumulator_.moments(config_.dual_counting);
   out.isolated = isolated_.counts();
   out.features = compute_features(out.moments, out.isolated);
@@ -503,6 +512,16 @@ void SensorPipeline::finish_frame(bool ended_at_cut) {
   if (points_ != nullptr) {
     first_point_of_next_frame_ = static_cast<std::uint32_t>(points_->size()) - points_at_call_start_;
   }
+}
+
+std::uint8_t SensorPipeline::release_held(std::int64_t received_before_us) {
+  completed_count_ = 0;
+  points_ = nullptr;
+  while (held_count_ > 0U && completed_count_ == 0U &&
+         held_[held_order_[0]].host_time_us < received_before_us) {
+    release_oldest_held();
+  }
+  return completed_count_;
 }
 
 std::uint8_t SensorPipeline::flush() {

@@ -77,8 +77,10 @@ void StatusTracker::note_frame(const FrameInfo& info, const WeatherDecision* dec
       return;  // begun before the outage (or the stream's first, partial revolution)
     }
   }
-  if (!info.begun_at_cut && (info.index == 0U || info.begun_at_resync)) {
-    return;  // the partial revolution a stream or a new timeline starts with is no evidence
+  if (info.spans_timelines || (info.index == 0U && !info.begun_at_cut)) {
+    // The partial revolution a stream starts with, and the frame a new timeline began in
+    // (a reboot, a time resync, a looped replay), say nothing about input quality.
+    return;
   }
   WindowEntry& entry = window_[window_next_];
   entry.packets = saturate16(info.packets);
@@ -123,7 +125,7 @@ bool StatusTracker::is_evidence(const FrameInfo& info) const {
   if (info.complete) {
     return true;
   }
-  if (!info.begun_at_cut || !info.ended_at_cut || info.overlong) {
+  if (!info.begun_at_cut || !info.ended_at_cut || info.overlong || info.spans_timelines) {
     return false;  // not one whole revolution
   }
   // Both ratios in permille of the frame; 64-bit: no overflow for any counter value.

@@ -61,7 +61,7 @@ PipelineConfig config_with_window(std::uint8_t depth) {
 }
 
 SensorPipeline& fresh(const PipelineConfig& config) {
-  static SensorPipeline pipeline;  // 8.5 KB: static, as on the target
+  static SensorPipeline pipeline;  // 5.7 KB: static, as on the target
   EXPECT_EQ(pipeline.configure(config), Status::ok);
   return pipeline;
 }
@@ -140,12 +140,12 @@ TEST_P(Timeline, AJumpBackOrFarForwardMidFrameCostsAtMostOneCompleteFrame) {
     EXPECT_EQ(p.counters().timeline_resyncs, 1U) << "shift " << shift;
     EXPECT_EQ(p.counters().missing_packets, 0U) << "shift " << shift;
     EXPECT_EQ(p.counters().timestamp_regressions, kResyncPackets - 1U) << "shift " << shift;
-    // The new timeline's first frame is a partial revolution, flagged for the tracker.
-    const auto resync_started = std::count_if(out.frames.begin(), out.frames.end(),
-                                              [](const FrameResult& f) {
-                                                return f.info.begun_at_resync;
-                                              });
-    EXPECT_EQ(resync_started, 1) << "shift " << shift;
+    // The frame the jump falls in holds both timelines: flagged for the tracker.
+    const auto spanning = std::count_if(out.frames.begin(), out.frames.end(),
+                                        [](const FrameResult& f) {
+                                          return f.info.spans_timelines && !f.info.complete;
+                                        });
+    EXPECT_EQ(spanning, 1) << "shift " << shift;
   }
 }
 
@@ -315,6 +315,136 @@ TEST(PacketClassification, UnknownProductBytesAreCountedAndStillDecodedAsTheSens
 // The device task: a looped replay with a late packet keeps the sensor alive (no
 // SensorTimeout while data arrives), stays Valid, keeps classifying, and diagnostics
 // page 5 carries the resyncs and the reordered packet.
+// Packets [first cut packet, last cut packet): whole revolutions, so a loop's seam is at
+// the cut.
+std::vector<Packet> whole_revolutions() {
+  SensorPipeline& p = fresh(config_with_window(0));
+  std::vector<std::size_t> cut_packets;
+  for (std::size_t i = 0; i < recording().size(); ++i) {
+    const DatagramOutcome o =
+        p.process_datagram(recording()[i].data(), recording()[i].size(), kNoHostTime);
+    if (o.frames_completed > 0U && p.completed_frame(0).info.ended_at_cut) {
+      cut_packets.push_back(i);
+    }
+  }
+  EXPECT_GE(cut_packets.size(), 3U);
+  return {recording().begin() + static_cast<std::ptrdiff_t>(cut_packets.front()),
+          recording().begin() + static_cast<std::ptrdiff_t>(cut_packets.back())};
+}
+
+TEST(TimelineSeam, ALoopSeamAtTheCutCostsOneCompleteFrame) {
+  const std::vector<Packet> pass = whole_revolutions();
+  const std::int64_t pass_us = std::int64_t{stamp(pass.back())} - stamp(pass.front()) +
+                               std::int64_t{stamp(pass[1])} - stamp(pass[0]);
+  std::vector<Packet> looped;
+  std::vector<Packet> continuous;  // the same payloads with stamps that go on
+  for (int k = 0; k < 3; ++k) {
+    looped.insert(looped.end(), pass.begin(), pass.end());
+    const std::vector<Packet> shifted = with_jump(pass, 0, k * pass_us);
+    continuous.insert(continuous.end(), shifted.begin(), shifted.end());
+  }
+  SensorPipeline& ideal = fresh(config_with_window(0));
+  const std::size_t want = complete_frames(test::run_packets(ideal, continuous).frames);
+  EXPECT_EQ(ideal.counters().timeline_resyncs, 0U);
+  SensorPipeline& p = fresh(config_with_window(0));
+  const auto out = test::run_packets(p, looped).frames;
+  EXPECT_EQ(p.counters().timeline_resyncs, 2U);
+  // At most one frame per seam (the goal of issue 13): the new timeline's first
+  // revolution lacks the skipped candidates.
+  EXPECT_GE(complete_frames(out) + 2U, want);
+  EXPECT_GE(want, 3U * (complete_frames(test::run_packets(fresh(config_with_window(0)), pass)
+                                            .frames)));
+  for (const FrameResult& f : out) {
+    EXPECT_FALSE(f.info.complete && f.info.spans_timelines) << "frame " << f.info.index;
+  }
+}
+
+TEST(ReorderWindow, HeldPacketsAreReleasedByReceiveTimeWithoutNewerPackets) {
+  // The stream stops right after the packet that closes frame 2: without release_held()
+  // the frame would wait in the window for packets that never come.
+  SensorPipeline& probe = fresh(config_with_window(0));
+  std::size_t cut_packet = 0;
+  int cuts = 0;
+  for (std::size_t i = 0; i < recording().size() && cuts < 2; ++i) {
+    const DatagramOutcome o =
+        probe.process_datagram(recording()[i].data(), recording()[i].size(), kNoHostTime);
+    if (o.frames_completed > 0U) {
+      cut_packet = i;
+      ++cuts;
+    }
+  }
+  ASSERT_EQ(cuts, 2);
+  const FrameResult expected = probe.completed_frame(0);
+  SensorPipeline& p = fresh(config_with_window(2));
+  constexpr std::int64_t kPeriodUs = 1327;
+  std::uint32_t frames = 0;
+  for (std::size_t i = 0; i <= cut_packet; ++i) {
+    const DatagramOutcome o = p.process_datagram(recording()[i].data(), recording()[i].size(),
+                                                 static_cast<std::int64_t>(i) * kPeriodUs);
+    frames += o.frames_completed;
+  }
+  EXPECT_EQ(frames, 1U);  // the cut packet is held
+  const std::int64_t last_received = static_cast<std::int64_t>(cut_packet) * kPeriodUs;
+  EXPECT_EQ(p.release_held(last_received - kPeriodUs), 0U);  // not received before that
+  std::uint8_t n = p.release_held(last_received + 1);
+  ASSERT_EQ(n, 1U);
+  EXPECT_EQ(p.completed_frame(0).info.index, expected.info.index);
+  EXPECT_EQ(p.completed_frame(0).info.packets, expected.info.packets);
+  EXPECT_EQ(std::memcmp(p.completed_frame(0).features.value.data(),
+                        expected.features.value.data(), sizeof(double) * kFeatureCount),
+            0);
+  EXPECT_EQ(p.release_held(last_received + 1), 0U);  // nothing held any more
+  SensorPipeline& none = fresh(config_with_window(0));
+  EXPECT_EQ(none.release_held(INT64_MAX), 0U);
+}
+
+TEST(ReorderWindow, TheTaskReleasesHeldPacketsWhenTheStreamPauses) {
+  // A pause after the packet that closes a frame: the task classifies that frame within
+  // reorder_hold_us, not when the sensor comes back.
+  SensorPipeline& probe = fresh(config_with_window(0));
+  std::size_t cut_packet = 0;
+  for (std::size_t i = 0; i < recording().size(); ++i) {
+    if (probe.process_datagram(recording()[i].data(), recording()[i].size(), kNoHostTime)
+            .frames_completed > 0U &&
+        probe.completed_frame(0).info.complete) {
+      cut_packet = i;
+      break;
+    }
+  }
+  ASSERT_GT(cut_packet, 0U);
+  std::vector<Packet> packets(recording().begin(),
+                              recording().begin() + static_cast<std::ptrdiff_t>(cut_packet) + 1);
+  std::vector<MonotonicUs> times;
+  constexpr MonotonicUs kStart = 1000000;
+  for (std::size_t i = 0; i < packets.size(); ++i) {
+    times.push_back(test::packet_receive_time(kStart, i));
+  }
+  test::VectorSource source(&packets, &times);
+  test::RecordingSink sink;
+  static CyclicTask task;
+  CyclicTaskConfig config;
+  config.pipeline.sensor = SensorModel::vlp16;
+  ASSERT_EQ(config.pipeline.reorder_depth, kDeviceReorderDepth);
+  ASSERT_EQ(task.configure(config), Status::ok);
+  std::uint32_t frames = 0;
+  MonotonicUs now = kStart;
+  for (; now <= times.back(); now += 1000) {
+    source.set_now(now);
+    sink.set_now(now);
+    frames += task.step(now, source, sink).frames_completed;
+  }
+  const std::uint32_t at_last_packet = frames;
+  for (; now <= times.back() + config.reorder_hold_us + 1000; now += 1000) {
+    source.set_now(now);
+    sink.set_now(now);
+    frames += task.step(now, source, sink).frames_completed;
+  }
+  EXPECT_EQ(frames, at_last_packet + 1U);  // the held cut packet closed its frame
+  CyclicTaskConfig bad = config;
+  bad.reorder_hold_us = -1;
+  EXPECT_EQ(validate(bad), Status::invalid_argument);
+}
+
 TEST(TimelineInCyclicTask, ALoopedReplayStaysValidAndPage5ReportsResyncsAndReorders) {
   // 16 revolutions of a clear scene (15 m, clear for one_feature_model()) per pass: the
   // quality window (8 frames) then sees one incomplete frame per loop. (The 5 revolutions

@@ -76,6 +76,11 @@ struct CyclicTaskConfig {
   /// gets a status every cycle. At 600 rpm and a 100 ms cycle this is one status per
   /// revolution, 100 ms apart. Off: a pure cyclic schedule on an absolute grid.
   bool send_status_at_frame_end = false;
+  /// A packet held in the reorder window (PipelineConfig::reorder_depth) is decoded at the
+  /// end of a step once it was received this long ago, without waiting for newer packets:
+  /// its late partners would have come by then (a swap on a network is microseconds), and
+  /// a pause or the end of the stream must not hold the last frame back. 0..1 s.
+  MonotonicUs reorder_hold_us = 5000;
 };
 
 /// invalid_argument when any part is out of range.

@@ -8,7 +8,7 @@
 // with a reorder window (PipelineConfig::reorder_depth > 0) a packet that comes a few slots
 // late is put back in firing order before it is decoded.
 //
-// Memory: sizeof(SensorPipeline) (8,296 bytes on x86-64, 5,176 of them for the reorder window;
+// Memory: sizeof(SensorPipeline) (5,736 bytes on x86-64, 2,616 of them for the reorder window;
 // see docs/performance.md), no heap.
 // Time per datagram: O(384) returns, bounded; no clock reads, no blocking.
 #pragma once
@@ -32,7 +32,7 @@ namespace lidarwx {
 /// Upper bound of PipelineConfig::max_packets_per_frame; sizes the accumulator proof.
 inline constexpr std::uint32_t kMaxPacketsPerFrameLimit = 1024;
 /// Compile-time capacity of the reorder window: PipelineConfig::reorder_depth <= this.
-inline constexpr std::uint8_t kMaxReorderDepth = 4;
+inline constexpr std::uint8_t kMaxReorderDepth = 2;
 /// Consecutive packets off the timeline, consistent with each other, that begin a new one.
 inline constexpr std::uint8_t kResyncPackets = 3;
 /// Consistent: each at most this many packet periods after the one before.
@@ -68,10 +68,10 @@ Status validate(const PipelineConfig& config);
 /// Data-fault counters: monotonic, saturating at UINT32_MAX.
 struct DecodeCounters {
   std::uint32_t datagrams = 0;          ///< every call of process_datagram()
+  /// Accepted onto the timeline: decoded at once, or held in the reorder window and decoded
+  /// in order by a later call, release_held() or flush().
   std::uint32_t data_packets = 0;
   std::uint32_t position_packets = 0;   ///< 512-byte telemetry datagrams, ignored
-  /// Accepted onto the timeline: decoded at once, or held in the reorder window and decoded
-  /// in order by a later call or flush().
   std::uint32_t wrong_size = 0;
   std::uint32_t bad_block_flag = 0;
   std::uint32_t bad_azimuth = 0;
@@ -107,8 +107,8 @@ struct FrameInfo {
   std::uint32_t missing_packets = 0;  ///< inferred from timestamp gaps inside the frame
   std::uint32_t coverage_cdeg = 0;    ///< azimuth swept without gaps, 0..36000
   bool begun_at_cut = false;          ///< false for the first, partial revolution
-  /// First frame of a new timeline (after a resync): a partial revolution like frame 0.
-  bool begun_at_resync = false;
+  /// Holds packets of two timelines (a resync happened inside it): never complete.
+  bool spans_timelines = false;
   bool ended_at_cut = false;          ///< false when flushed or forced
   bool overlong = false;              ///< closed by max_packets_per_frame
   bool complete = false;              ///< both cuts seen, full coverage, nothing missing
@@ -162,7 +162,14 @@ class SensorPipeline {
   /// the first call returns 0 or 1 and the second 0.
   std::uint8_t flush();
 
-  /// Frame i (0 or 1) completed by the last process_datagram() or flush() call.
+  /// For a caller with a clock: decodes the packets held in the reorder window that were
+  /// received before `received_before_us` (the host time process_datagram() was given),
+  /// oldest first, until one completes a frame, so a pause or the end of the stream does
+  /// not hold the last packets back. Returns the frames completed, 0..2; call it until it
+  /// returns 0. Without a reorder window it returns 0. Time: O(reorder_depth) packets.
+  std::uint8_t release_held(std::int64_t received_before_us);
+
+  /// Frame i (0 or 1) completed by the last process_datagram(), release_held() or flush().
   const FrameResult& completed_frame(std::uint8_t i) const { return completed_[i]; }
 
   /// Index of the frame that receives returns now (the next one to be emitted).
@@ -241,7 +248,7 @@ class SensorPipeline {
   std::array<std::uint8_t, kMaxReorderDepth> held_order_{};
   std::uint8_t held_count_ = 0;
   bool decoded_now_ = false;  ///< a packet was decoded in this call
-  bool resync_pending_ = false;  ///< the next frame starts a new timeline
+  bool seam_pending_ = false;  ///< a new timeline began; its first group not yet placed
 
   // Output of the current call.
   std::array<FrameResult, 2> completed_{};

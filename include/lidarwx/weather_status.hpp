@@ -126,8 +126,8 @@ class StatusTracker {
 
   /// A frame closed by the pipeline, with its classification (null: not classified).
   /// Frames of evidence (above) with a decision feed the hysteresis; every frame enters the
-  /// quality window (except the first, partial revolution of the stream or of a new
-  /// timeline (FrameInfo::begun_at_resync), and the frame that spans a time-out).
+  /// quality window except the first, partial revolution of the stream, the frame a new
+  /// timeline began in (FrameInfo::spans_timelines) and the frame that spans a time-out.
   void note_frame(const FrameInfo& info, const WeatherDecision* decision);
 
   /// Re-evaluates the time-out and the state at `now`. Call once per cycle.

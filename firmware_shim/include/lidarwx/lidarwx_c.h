@@ -25,7 +25,7 @@ extern "C" {
 
 /* Bytes reserved for the C++ pipeline. Fixed so that C code can allocate the object
  * statically; lidarwx_c.cpp fails to compile if the pipeline outgrows it. */
-#define LIDARWX_SENSOR_STORAGE_SIZE 9216
+#define LIDARWX_SENSOR_STORAGE_SIZE 6144
 
 /* Opaque: touch only through the functions below. The union gives 8-byte alignment
  * without C11 _Alignas. */
@@ -65,7 +65,7 @@ typedef struct lidarwx_counters {
 int lidarwx_sensor_init(lidarwx_sensor_t* sensor);
 
 /* Largest reorder window (lidarwx::kMaxReorderDepth), in packets. */
-#define LIDARWX_MAX_REORDER_DEPTH 4
+#define LIDARWX_MAX_REORDER_DEPTH 2
 
 /* Reconfigures the pipeline with a reorder window of `depth` packets (0 = off, the
  * default; docs/frame-assembly.md): a packet up to `depth` slots late is decoded in order,
