@@ -159,11 +159,11 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
   };
   // Unknown sections and keys are errors: a typo must not silently keep a default.
   static const std::pair<const char*, std::vector<const char*>> known[] = {
-      {"input", {"udp", "sensor_address", "return_mode", "receive_buffer_bytes"}},
+      {"input", {"udp", "sensor_address", "return_mode", "receive_buffer_bytes", "reorder_depth"}},
       {"model", {"file"}},
       {"can", {"interface", "candump_log", "status_id", "diagnostics_id", "status_data_id",
                "diagnostics_data_id", "cycle_ms", "frame_sync"}},
-      {"tracker", {"timeout_ms"}},
+      {"tracker", {"timeout_ms", "evidence_max_loss_permille"}},
       {"executive", {"step_ms", "fifo_priority", "mlock"}},
       {"daemon", {"max_runtime_s", "quiet"}},
   };
@@ -204,7 +204,9 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
       read_key(t, "can", "diagnostics_data_id", &c.diagnostics_data_id, &why) &&
       read_key(t, "can", "cycle_ms", &c.cycle_ms, &why) &&
       read_key(t, "can", "frame_sync", &c.frame_sync, &why) &&
+      read_key(t, "input", "reorder_depth", &c.reorder_depth, &why) &&
       read_key(t, "tracker", "timeout_ms", &c.timeout_ms, &why) &&
+      read_key(t, "tracker", "evidence_max_loss_permille", &c.evidence_max_loss_permille, &why) &&
       read_key(t, "executive", "step_ms", &c.step_ms, &why) &&
       read_key(t, "executive", "fifo_priority", &c.fifo_priority, &why) &&
       read_key(t, "executive", "mlock", &c.mlock, &why) &&
@@ -261,6 +263,12 @@ bool validate_config(const DaemonConfig& c, std::string* error) {
   if (c.timeout_ms < 10 || c.timeout_ms > 60000) {
     return fail("tracker.timeout_ms: must be 10..60000");
   }
+  if (c.reorder_depth < 0 || c.reorder_depth > kMaxReorderDepth) {
+    return fail("input.reorder_depth: must be 0..2");
+  }
+  if (c.evidence_max_loss_permille < 0 || c.evidence_max_loss_permille > 999) {
+    return fail("tracker.evidence_max_loss_permille: must be 0..999");
+  }
   if (c.step_ms < 1 || c.step_ms > 100 || c.step_ms > c.cycle_ms) {
     return fail("executive.step_ms: must be 1..100 and at most can.cycle_ms");
   }
@@ -295,6 +303,8 @@ CyclicTaskConfig task_config(const DaemonConfig& c) {
   t.can.diagnostics_cycle_us = c.cycle_ms * 1000;
   t.send_status_at_frame_end = c.frame_sync;
   t.tracker.sensor_timeout_us = c.timeout_ms * 1000;
+  t.tracker.evidence_max_loss_permille = static_cast<std::uint16_t>(c.evidence_max_loss_permille);
+  t.pipeline.reorder_depth = static_cast<std::uint8_t>(c.reorder_depth);
   // 1508 packets/s in dual mode: a step of step_ms sees ~1.5 * step_ms of them; leave 4x.
   const std::int64_t budget = 8 * c.step_ms + 32;
   t.max_datagrams_per_step =

@@ -34,8 +34,13 @@ struct DaemonConfig {
   /// Status in the step that ends a frame (at most every half cycle); the timer stands in
   /// after 1.5 cycles without a frame. false: a pure cyclic schedule.
   bool frame_sync = true;
+  /// Reorder window in packets (PipelineConfig::reorder_depth), 0..kMaxReorderDepth.
+  std::int64_t reorder_depth = 2;
   // [tracker]
   std::int64_t timeout_ms = 500;        ///< sensor time-out
+  /// Whole revolutions with at most this packet loss and uncovered azimuth are evidence
+  /// (StatusTrackerConfig::evidence_max_loss_permille), 0..999.
+  std::int64_t evidence_max_loss_permille = 20;
   // [executive]
   std::int64_t step_ms = 10;            ///< executive period (CyclicTask::step)
   std::int64_t fifo_priority = 0;       ///< 0: normal scheduling
