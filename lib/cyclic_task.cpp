@@ -271,13 +271,7 @@ DiagnosticCounters CyclicTask::diagnostics() const {
   DiagnosticCounters c;
   c.datagrams = d.datagrams;
   c.missing_packets = d.missing_packets;
-  std::uint32_t malformed = 0;
-  for (std::uint32_t v : {d.wrong_size, d.bad_block_flag, d.bad_azimuth, d.unknown_return_mode,
-                          d.return_mode_mismatch, d.non_monotonic_azimuth, d.dual_pair_mismatch,
-                          d.bad_timestamp, d.bad_position_packet}) {
-    add_saturating(malformed, v);
-  }
-  c.malformed_datagrams = malformed;
+  c.malformed_datagrams = malformed_datagrams(d);
   c.frames = d.frames;
   c.incomplete_frames = d.incomplete_frames;
   c.loss_permille = tracker_.status().loss_permille;

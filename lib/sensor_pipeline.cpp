@@ -53,6 +53,17 @@ bool precedes(std::uint32_t timeline_a, std::uint32_t stamp_a, std::uint32_t tim
 
 }  // namespace
 
+std::uint32_t malformed_datagrams(const DecodeCounters& c) {
+  std::uint32_t sum = 0;
+  for (const std::uint32_t v : {c.wrong_size, c.bad_block_flag, c.bad_azimuth,
+                                c.unknown_return_mode, c.return_mode_mismatch,
+                                c.non_monotonic_azimuth, c.dual_pair_mismatch, c.bad_timestamp,
+                                c.bad_position_packet}) {
+    add_saturating(sum, v);
+  }
+  return sum;
+}
+
 Status validate(const PipelineConfig& c) {
   if (c.sensor == SensorModel::hdl32e || c.sensor == SensorModel::unsupported) {
     return Status::unsupported;

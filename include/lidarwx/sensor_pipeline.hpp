@@ -99,6 +99,10 @@ struct DecodeCounters {
   std::uint32_t bad_position_packet = 0;
 };
 
+/// Datagrams refused by a layout check, any reason (the sum of the check counters,
+/// saturating): what the diagnostics and the CLI report as "malformed".
+std::uint32_t malformed_datagrams(const DecodeCounters& counters);
+
 struct FrameInfo {
   std::uint32_t index = 0;            ///< 0, 1, 2 ... in emission order
   std::int64_t start_time_us = 0;     ///< first packet, resolved against the host time

@@ -5,16 +5,6 @@
 #include "lidarwx/linux/sensor_probe.hpp"
 
 namespace lidarwx::cli {
-namespace {
-
-std::uint32_t malformed(const DecodeCounters& c) {
-  return c.wrong_size + c.bad_block_flag + c.bad_azimuth + c.unknown_return_mode +
-         c.return_mode_mismatch + c.non_monotonic_azimuth + c.dual_pair_mismatch +
-         c.bad_timestamp;
-}
-
-}  // namespace
-
 bool run_recording(const std::string& path, const host::CaptureOptions& capture,
                    const PipelineConfig& requested, const RunCallbacks& callbacks,
                    RunSummary* summary, std::string* error) {
@@ -79,8 +69,8 @@ bool run_recording(const std::string& path, const host::CaptureOptions& capture,
     } else {
       why << path << ": no VLP-16 data packets (1206-byte UDP payloads to port "
           << capture.data_port << ")";
-      if (malformed(c) > 0) {
-        why << "; " << malformed(c) << " malformed datagrams rejected";
+      if (malformed_datagrams(c) > 0) {
+        why << "; " << malformed_datagrams(c) << " malformed datagrams rejected";
       }
       for (const auto& [port, count] : summary->capture.data_sized_on_other_ports) {
         why << "; " << count << " on port " << port << " (try --port " << port << ")";
@@ -99,7 +89,7 @@ std::string summary_line(const RunSummary& s) {
   out << "sensor " << to_string(s.sensor) << ", frames " << c.frames << " (" << c.incomplete_frames
       << " incomplete), data packets " << c.data_packets << ", position packets "
       << c.position_packets << ", missing packets " << c.missing_packets;
-  out << ", malformed " << malformed(c) << ", skipped "
+  out << ", malformed " << malformed_datagrams(c) << ", skipped "
       << (c.timestamp_regressions + c.awaiting_detection + c.unsupported_sensor);
   return out.str();
 }
