@@ -44,7 +44,8 @@ constexpr std::array<std::uint32_t, 257> make_exp2_table() {
   std::array<std::uint32_t, 257> t{};
   for (std::size_t i = 0; i < t.size(); ++i) {
     const double v = exp_taylor(-static_cast<double>(i) * kLn2 / 256.0) * 1073741824.0;
-    t[i] = static_cast<std::uint32_t>(v + 0.5);
+    // v lies in [2^29, 2^30], where v + 0.5 is exact: the cast rounds correctly.
+    t[i] = static_cast<std::uint32_t>(v + 0.5);  // NOLINT(bugprone-incorrect-roundings)
   }
   return t;
 }
@@ -193,10 +194,12 @@ std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped
     if (clipped != nullptr) count_up(*clipped);
     return INT32_MIN;
   }
-  // Round half away from zero; the truncating cast is a floor for the shifted magnitude.
-  const std::int64_t r = v >= 0.0 ? static_cast<std::int64_t>(v + 0.5)
-                                  : -static_cast<std::int64_t>(-v + 0.5);
-  return sat32(r);
+  // Round half away from zero. The truncating cast is a floor for the magnitude, and the
+  // fraction is an exact difference: adding 0.5 first would round 0.49999999999999994 up.
+  const double magnitude = v < 0.0 ? -v : v;
+  const std::int64_t whole = static_cast<std::int64_t>(magnitude);
+  const std::int64_t r = whole + (magnitude - static_cast<double>(whole) >= 0.5 ? 1 : 0);
+  return sat32(v < 0.0 ? -r : r);
 }
 
 Status quantize_features(const FeatureVector& features, const LinearWeatherModel& model,

@@ -216,6 +216,9 @@ TEST(WeatherModel, QuantizerRoundsAndSaturatesWithCounts) {
   EXPECT_EQ(quantize_weight(1.5, 0, &clipped), 2);
   EXPECT_EQ(quantize_weight(-1.5, 0, &clipped), -2);
   EXPECT_EQ(quantize_weight(-0.49, 0, &clipped), 0);
+  // The largest double below one half: adding 0.5 before truncating rounds it up to 1.
+  EXPECT_EQ(quantize_weight(0.49999999999999994, 0, &clipped), 0);
+  EXPECT_EQ(quantize_weight(-0.49999999999999994, 0, &clipped), 0);
   EXPECT_EQ(quantize_weight(3.0, -1, &clipped), 2);  // 1.5 rounds away from zero
   EXPECT_EQ(quantize_weight(32767.99999, 16, &clipped), INT32_MAX);  // rounds into range
   EXPECT_EQ(clipped, 0U);
