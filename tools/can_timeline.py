@@ -4,6 +4,7 @@ and prints a readable timeline of the weather status: one line per change of sta
 weather or valid flag (or every frame with --all), with the E2E check of each frame.
 
 Usage: can_timeline.py LOG [--dbc docs/lidarwx.dbc] [--all] [--t0 EPOCH_S]
+Exit 0; 1 when no status frame or a bad CRC; 2 when LOG is not a candump -l log.
 Importable: decode_log(log, dbc) -> list of status dicts, diagnostics dicts.
 """
 import argparse
@@ -43,7 +44,9 @@ def decode_log(log, dbc=DEFAULT_DBC):
             out_status.append({
                 "t": m.timestamp, "data": data, "counter": counter,
                 "crc_ok": raw["WxStatus_CRC"] == e2e_crc(status, db, data, counter),
-                "state": named(status, d, "SystemState"),
+                # A raw value without a name in the DBC (a foreign or corrupted frame) is
+                # shown as its number, as the weather class is.
+                "state": named(status, d, "SystemState") or str(raw["SystemState"]),
                 "weather": named(status, d, "WeatherClass") or str(raw["WeatherClass"]),
                 "valid": raw["WeatherValid"] == 1,
                 "confidence": None if raw["WeatherConfidence"] == 255
@@ -75,7 +78,11 @@ def main():
     ap.add_argument("--all", action="store_true", help="every status frame, not only changes")
     ap.add_argument("--t0", type=float, default=None, help="time origin (epoch s); default: first frame")
     a = ap.parse_args()
-    frames, diag = decode_log(a.log, a.dbc)
+    try:
+        frames, diag = decode_log(a.log, a.dbc)
+    except ValueError as e:  # python-can's reader on a line that is not candump -l format
+        print(f"can_timeline: {a.log}: not a candump log ({e})", file=sys.stderr)
+        return 2
     if not frames:
         print("no status frames in", a.log)
         return 1
