@@ -12,15 +12,28 @@ option(LIDARWX_DEVICE_ONLY "Build only the device library and the firmware shim"
 option(LIDARWX_BUILD_TESTS "Build the unit tests" ON)
 option(LIDARWX_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(LIDARWX_BUILD_FUZZERS "Build the libFuzzer targets (clang; adds ASan and UBSan)" OFF)
+option(LIDARWX_SANITIZE "Build everything with AddressSanitizer and UBSan (preset asan)" OFF)
 option(LIDARWX_USE_SYSTEM_GTEST "Use an installed GoogleTest instead of /usr/src/googletest" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LidarwxWarnings)
 include(GNUInstallDirs)
 
-if(LIDARWX_BUILD_FUZZERS)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -g)
+# Sanitized builds (the fuzzers, preset asan): every target, so a finding anywhere aborts.
+# Such builds cannot link static programs (ASan has no static runtime): see LIDARWX_STATIC_OK.
+if(LIDARWX_BUILD_FUZZERS OR LIDARWX_SANITIZE)
+  set(LIDARWX_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all
+                              -fno-omit-frame-pointer -g)
+  add_compile_options(${LIDARWX_SANITIZER_FLAGS})
   add_link_options(-fsanitize=address,undefined)
+  set(LIDARWX_STATIC_OK OFF)
+  if(LIDARWX_BUILD_FUZZERS)
+    # Coverage instrumentation in every library, not only in the fuzz targets' own files:
+    # without it libFuzzer sees a dozen edges and mutates blind.
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  endif()
+else()
+  set(LIDARWX_STATIC_OK ON)
 endif()
 
 # ---- device library: no heap, no exceptions, no RTTI, no clock ---------------------------

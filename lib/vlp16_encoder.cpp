@@ -89,6 +89,8 @@ void set_dual_from_echoes(std::uint8_t* packet, std::size_t group, std::size_t r
     }
     strongest = second != nullptr ? second : last;
   }
+  // strongest is set in the same iteration as last, and last is not null here.
+  // cppcheck-suppress nullPointer
   set_dual_pair(packet, group, record, *strongest, *last);
 }
 

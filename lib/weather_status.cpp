@@ -152,7 +152,8 @@ void StatusTracker::refresh_window_summary() {
   }
   const std::uint32_t total = packets + missing;  // <= 16 * 2 * 65535: no overflow
   status_.loss_permille =
-      total == 0U ? 0U : static_cast<std::uint16_t>((std::uint64_t{missing} * 1000U) / total);
+      total == 0U ? std::uint16_t{0}
+                  : static_cast<std::uint16_t>((std::uint64_t{missing} * 1000U) / total);
   status_.incomplete_in_window = incomplete;
 }
 

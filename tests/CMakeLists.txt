@@ -99,7 +99,8 @@ endif()
 
 # SocketCAN for real: static programs inside a QEMU VM with vcan0 (tools/vm/run-vcan-test.sh).
 # Skipped (exit 77) when qemu-system-x86_64 is missing, unless LIDARWX_VM_REQUIRE=1 (CI).
-if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+# Not in sanitized builds: the programs are static, which AddressSanitizer cannot link.
+if(LIDARWX_STATIC_OK AND NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   find_package(Threads REQUIRED)
   add_executable(socketcan_sink_check vm/socketcan_sink_check.cpp)
   target_link_libraries(socketcan_sink_check PRIVATE lidarwx_linux_io)  # libc only, no libpcap
@@ -123,8 +124,11 @@ if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
     SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK qemu_vm)
 endif()
 
-# Counts heap allocations by replacing operator new and malloc: no sanitizers here.
-lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
+# Counts heap allocations by replacing operator new and malloc: not in sanitized builds,
+# where AddressSanitizer owns malloc (the plain dev build runs it).
+if(NOT LIDARWX_SANITIZE)
+  lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
+endif()
 
 # Every public header compiles on its own.
 file(GLOB LIDARWX_PUBLIC_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/include
@@ -158,12 +162,35 @@ add_test(NAME device_code_check_on_the_real_tree
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
           ${PROJECT_SOURCE_DIR})
 
+# Static analysis of the device code with the build's own flags (compile_commands.json):
+# clang-tidy (.clang-tidy: bugprone, cert, performance) and cppcheck; any finding fails.
+# The fixture holds one finding for each tool: the runner must report it (the message comes
+# only with a failing exit). Host builds only (a cross build's flags are not the host
+# compiler's), and not again in sanitized builds.
+if(NOT CMAKE_CROSSCOMPILING AND NOT LIDARWX_SANITIZE)
+  set(static_analysis ${PROJECT_SOURCE_DIR}/cmake/run_static_analysis.py)
+  foreach(tool clang-tidy cppcheck)
+    string(REPLACE "-" "_" id ${tool})
+    add_test(NAME static_${id}
+      COMMAND ${Python3_EXECUTABLE} ${static_analysis} ${tool} ${PROJECT_BINARY_DIR}
+              ${PROJECT_SOURCE_DIR})
+    add_test(NAME static_${id}_reports_findings
+      COMMAND ${Python3_EXECUTABLE} ${static_analysis} ${tool} ${PROJECT_BINARY_DIR}
+              ${PROJECT_SOURCE_DIR}
+              ${CMAKE_CURRENT_SOURCE_DIR}/static_analysis_fixture/findings.cpp)
+    set_tests_properties(static_${id}_reports_findings PROPERTIES
+      PASS_REGULAR_EXPRESSION "${tool}: 1 finding")
+  endforeach()
+  set_tests_properties(static_clang_tidy PROPERTIES TIMEOUT 900)
+endif()
+
 if(NOT CMAKE_CROSSCOMPILING)
   # find_package(lidarwx) works for a downstream project after cmake --install.
   add_test(NAME package_install_and_consume
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
             -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
+            "-DCONSUMER_FLAGS=${LIDARWX_SANITIZER_FLAGS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.cmake)
   # The CAN contract: frames packed by the library decode with docs/lidarwx.dbc (canmatrix)
   # and their E2E CRC is recomputed from the DBC attributes alone.
@@ -173,6 +200,9 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME can_dbc_contract
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/can/test_dbc.py
             $<TARGET_FILE:lidarwx_can_vectors> ${PROJECT_SOURCE_DIR}/docs/lidarwx.dbc)
+  # tools/can_timeline.py (the candump log reader) on random and mutated logs: no traceback.
+  add_test(NAME can_timeline_random_logs
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/can/test_can_timeline_fuzz.py)
   # The command-line tool: output shape, determinism and error messages.
   add_test(NAME cli_tests
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
@@ -205,7 +235,8 @@ endif()
 
 # lidarwxd inside the QEMU VM on vcan0: static daemon, static UDP sender, static CAN reader
 # that checks E2E CRC, alive counters, cycle and WeatherValid of the status frames.
-if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+# Not in sanitized builds (static programs, see above).
+if(LIDARWX_STATIC_OK AND NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_executable(udp_payload_sender vm/udp_payload_sender.cpp)
   target_link_options(udp_payload_sender PRIVATE -static)
   lidarwx_host_flags(udp_payload_sender)

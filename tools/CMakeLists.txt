@@ -25,18 +25,24 @@ endif()
 lidarwx_host_flags(lidarwx)
 install(TARGETS lidarwx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The daemon (docs/daemon.md): libc and the device library only, no libpcap.
-add_executable(lidarwxd lidarwxd/main.cpp lidarwxd/config.cpp)
+# The daemon (docs/daemon.md): libc and the device library only, no libpcap. Its
+# configuration loader is a library of its own: the daemon and the fuzz target link it.
+add_library(lidarwxd_config STATIC lidarwxd/config.cpp)
+target_include_directories(lidarwxd_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lidarwxd)
+target_link_libraries(lidarwxd_config PUBLIC lidarwx_device)
+lidarwx_host_flags(lidarwxd_config)
+
+add_executable(lidarwxd lidarwxd/main.cpp)
 target_include_directories(lidarwxd PRIVATE ${CLI11_INCLUDE_DIR})
-target_link_libraries(lidarwxd PRIVATE lidarwx_linux_io lidarwx_device)
+target_link_libraries(lidarwxd PRIVATE lidarwxd_config lidarwx_linux_io lidarwx_device)
 lidarwx_host_flags(lidarwxd)
 install(TARGETS lidarwxd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# The same, statically linked, for the QEMU VM test (tests/vm, vm_daemon_vcan). Not with
-# the sanitizers of the fuzz build: AddressSanitizer cannot link statically.
-if(NOT LIDARWX_BUILD_FUZZERS)
-  add_executable(lidarwxd_static lidarwxd/main.cpp lidarwxd/config.cpp)
+# The same, statically linked, for the QEMU VM test (tests/vm, vm_daemon_vcan). Not in
+# sanitized builds (fuzz, asan): AddressSanitizer cannot link statically.
+if(LIDARWX_STATIC_OK)
+  add_executable(lidarwxd_static lidarwxd/main.cpp)
   target_include_directories(lidarwxd_static PRIVATE ${CLI11_INCLUDE_DIR})
-  target_link_libraries(lidarwxd_static PRIVATE lidarwx_linux_io lidarwx_device)
+  target_link_libraries(lidarwxd_static PRIVATE lidarwxd_config lidarwx_linux_io lidarwx_device)
   target_link_options(lidarwxd_static PRIVATE -static)
   lidarwx_host_flags(lidarwxd_static)
 endif()

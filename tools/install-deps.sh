@@ -11,6 +11,8 @@ base=(cmake g++ make pkg-config python3 libpcap-dev libeigen3-dev libcli11-dev
 base+=(can-utils python3-can)
 # The vcan VM harness (tools/vm/run-vcan-test.sh): emulator, initramfs shell and packer.
 base+=(qemu-system-x86 busybox-static cpio)
+# Static analysis of the device code (ctest static_clang_tidy, static_cppcheck).
+base+=(clang-tidy cppcheck)
 cross=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
        g++-aarch64-linux-gnu qemu-user libpcap-dev:arm64)
 

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The test job: installs what it needs, then
-#  1. host build (warnings are errors on device code) and every test with ctest;
-#  2. libFuzzer runs of the packet and capture parsers under ASan and UBSan;
-#  3. cross builds: Cortex-M7 footprint, aarch64 unit tests under qemu-user;
-#  4. speed and size numbers: callgrind instructions per packet.
+#  1. host build (warnings are errors on device code) and every test with ctest, with
+#     clang-tidy and cppcheck over the device code among them;
+#  2. every test again in a build under AddressSanitizer and UBSan (preset asan);
+#  3. libFuzzer runs of every parser of outside bytes under ASan and UBSan;
+#  4. cross builds: Cortex-M7 footprint, aarch64 unit tests under qemu-user;
+#  5. speed and size numbers: callgrind instructions per packet.
 # Usage: tools/test.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -15,6 +17,12 @@ echo "== host build and tests =="
 cmake --preset dev
 cmake --build --preset dev -j "$(nproc)"
 ctest --preset dev
+
+echo
+echo "== every test under ASan and UBSan (docs/quality.md) =="
+cmake --preset asan
+cmake --build --preset asan -j "$(nproc)"
+ctest --preset asan
 
 echo
 echo "== fuzzing with ASan and UBSan =="

@@ -8,3 +8,18 @@ add_executable(fuzz_capture_frames fuzz_capture_frames.cpp)
 target_link_libraries(fuzz_capture_frames PRIVATE lidarwx_linux)
 target_compile_options(fuzz_capture_frames PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_capture_frames PRIVATE -fsanitize=fuzzer)
+
+# Parsers of files the tools read: model files, the daemon configuration, dataset specs,
+# frames.csv. Seed corpora in tests/fuzz/corpus/<target>/ (tools/fuzz.sh).
+function(lidarwx_fuzzer name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+lidarwx_fuzzer(fuzz_model_file lidarwx_device)
+lidarwx_fuzzer(fuzz_daemon_config lidarwxd_config)
+lidarwx_fuzzer(fuzz_dataset_spec lidarwx_sim)
+if(TARGET lidarwx_train)
+  lidarwx_fuzzer(fuzz_frames_csv lidarwx_train)
+endif()

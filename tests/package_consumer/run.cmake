@@ -6,8 +6,11 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed")
 endif()
+# A sanitized library needs the sanitizer runtime in the consumer too (CONSUMER_FLAGS).
+string(REPLACE ";" " " consumer_flags "${CONSUMER_FLAGS}")
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build
-                -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix RESULT_VARIABLE rc)
+                -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix "-DCMAKE_CXX_FLAGS=${consumer_flags}"
+                "-DCMAKE_EXE_LINKER_FLAGS=${consumer_flags}" RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "find_package(lidarwx) project did not configure")
 endif()

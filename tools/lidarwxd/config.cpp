@@ -102,15 +102,45 @@ bool parse_address_port(const std::string& text, std::string* address, std::uint
   return true;
 }
 
+namespace {
+
+std::string parse_error_text(const std::string& path, const toml::parse_error& e) {
+  return path + ": " + std::string(e.description()) + " (line " +
+         std::to_string(e.source().begin.line) + ")";
+}
+
+bool apply_config_table(const toml::table& t, const std::string& path, DaemonConfig* config,
+                        std::string* error);
+
+}  // namespace
+
 bool load_config_file(const std::string& path, DaemonConfig* config, std::string* error) {
   toml::table t;
   try {
     t = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
-    *error = path + ": " + std::string(e.description()) + " (line " +
-             std::to_string(e.source().begin.line) + ")";
+    *error = parse_error_text(path, e);
     return false;
   }
+  return apply_config_table(t, path, config, error);
+}
+
+bool load_config_text(std::string_view text, const std::string& origin, DaemonConfig* config,
+                      std::string* error) {
+  toml::table t;
+  try {
+    t = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    *error = parse_error_text(origin, e);
+    return false;
+  }
+  return apply_config_table(t, origin, config, error);
+}
+
+namespace {
+
+bool apply_config_table(const toml::table& t, const std::string& path, DaemonConfig* config,
+                        std::string* error) {
   auto fail = [&](const std::string& why) {
     *error = path + ": " + why;
     return false;
@@ -180,6 +210,8 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
   *config = c;
   return true;
 }
+
+}  // namespace
 
 bool validate_config(const DaemonConfig& c, std::string* error) {
   auto fail = [&](const char* why) {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "lidarwx/cyclic_task.hpp"
 
@@ -44,6 +45,10 @@ struct DaemonConfig {
 /// Reads `path` into *config (keys absent from the file keep their values). False with
 /// *error = "PATH: KEY: reason" (or "PATH: parse error") on failure.
 bool load_config_file(const std::string& path, DaemonConfig* config, std::string* error);
+
+/// The same for TOML text already in memory; `origin` names it in errors (the fuzz target).
+bool load_config_text(std::string_view text, const std::string& origin, DaemonConfig* config,
+                      std::string* error);
 
 /// Splits "ADDR:PORT" / "[V6]:PORT". False when malformed or the port is out of 1..65535
 /// (0 allowed: the kernel picks one).

@@ -42,6 +42,13 @@ std::string condition_tag(const WeatherCondition& c) {
   return "clear";
 }
 
+namespace {
+
+bool spec_from_table(const toml::table& t, const std::string& path, DatasetSpec* spec,
+                     std::string* error);
+
+}  // namespace
+
 bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* error) {
   toml::table t;
   try {
@@ -50,6 +57,25 @@ bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* 
     *error = path + ": " + std::string(e.description());
     return false;
   }
+  return spec_from_table(t, path, spec, error);
+}
+
+bool parse_dataset_spec(std::string_view text, const std::string& path, DatasetSpec* spec,
+                        std::string* error) {
+  toml::table t;
+  try {
+    t = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    *error = path + ": " + std::string(e.description());
+    return false;
+  }
+  return spec_from_table(t, path, spec, error);
+}
+
+namespace {
+
+bool spec_from_table(const toml::table& t, const std::string& path, DatasetSpec* spec,
+                     std::string* error) {
   auto fail = [&](const std::string& key, const std::string& why) {
     *error = path + ": " + key + ": " + why;
     return false;
@@ -122,6 +148,8 @@ bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* 
   *spec = s;
   return true;
 }
+
+}  // namespace
 
 bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::string* error,
                    const std::function<void(std::size_t, std::size_t)>& progress) {

@@ -1,6 +1,7 @@
 // Reading the frames.csv of `lidarwx dataset build`.
 #include <cstdlib>
 #include <fstream>
+#include <istream>
 #include <sstream>
 
 #include "lidarwx/train/training.hpp"
@@ -39,6 +40,11 @@ bool read_frames(const std::string& path, std::vector<Frame>* frames, std::strin
     *error = path + ": cannot open";
     return false;
   }
+  return read_frames(in, path, frames, error);
+}
+
+bool read_frames(std::istream& in, const std::string& path, std::vector<Frame>* frames,
+                 std::string* error) {
   std::string line;
   if (!std::getline(in, line)) {
     *error = path + ": empty file";

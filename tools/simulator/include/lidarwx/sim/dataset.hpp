@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lidarwx/sim/weather.hpp"
@@ -37,6 +38,9 @@ struct DatasetSpec {
 /// Parses a spec; relative recording paths are resolved against the spec's folder.
 /// False with a one-line *error naming the file and the key.
 bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* error);
+/// The same for spec text in memory, as if read from `path` (errors, relative paths).
+bool parse_dataset_spec(std::string_view text, const std::string& path, DatasetSpec* spec,
+                        std::string* error);
 
 /// "clear", "fog_mor30", "rain_15mmh": the file-name form of a condition.
 std::string condition_tag(const WeatherCondition& c);

@@ -11,6 +11,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,9 @@ struct Frame {
 
 /// Complete frames of a frames.csv (incomplete rows skipped). False with *error on failure.
 bool read_frames(const std::string& path, std::vector<Frame>* frames, std::string* error);
+/// The same from a stream; `path` names it in errors (the fuzz target reads from memory).
+bool read_frames(std::istream& in, const std::string& path, std::vector<Frame>* frames,
+                 std::string* error);
 /// Frames whose split equals `split`, in file order.
 std::vector<Frame> select_split(const std::vector<Frame>& frames, const std::string& split);
 
