@@ -337,5 +337,21 @@ TEST(Dataset, BadSpecsNameTheKey) {
   }
 }
 
+// A frame count outside uint32 must be refused, not wrapped: -1 would ask for 4294967295
+// revolutions and 4294967297 for one.
+TEST(Dataset, FrameCountOutOfRangeIsRefused) {
+  TempDir dir;
+  const std::string path = dir.file("frames.toml");
+  for (const char* frames : {"-1", "4294967297"}) {
+    std::ofstream(path) << "name = \"x\"\nseed = 1\nreturn_modes = [\"dual\"]\n[conditions]\n"
+                           "clear = true\n[[sources]]\nname = \"a\"\nsplit = \"train\"\n"
+                           "scene = \"empty_road\"\nframes = " << frames << "\n";
+    DatasetSpec spec;
+    std::string error;
+    EXPECT_FALSE(load_dataset_spec(path, &spec, &error)) << frames;
+    EXPECT_NE(error.find("frames"), std::string::npos) << error;
+  }
+}
+
 }  // namespace
 }  // namespace lidarwx::sim

@@ -125,7 +125,11 @@ bool spec_from_table(const toml::table& t, const std::string& path, DatasetSpec*
     d.split = (*src)["split"].value_or(std::string{});
     d.recording = (*src)["recording"].value_or(std::string{});
     d.scene = (*src)["scene"].value_or(std::string{});
-    d.frames = static_cast<std::uint32_t>((*src)["frames"].value_or(std::int64_t{0}));
+    const std::int64_t frames = (*src)["frames"].value_or(std::int64_t{0});
+    if (frames < 0 || frames > std::int64_t{UINT32_MAX}) {
+      return fail(key + ".frames", "must be within 0..4294967295");
+    }
+    d.frames = static_cast<std::uint32_t>(frames);
     if (d.name.empty()) return fail(key + ".name", "missing");
     if (d.split != "train" && d.split != "test") return fail(key + ".split", "must be train or test");
     if (d.recording.empty() == d.scene.empty()) {
