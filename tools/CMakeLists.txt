@@ -1,5 +1,9 @@
 # Host command-line tools.
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+# Refuses TOML text that would reach undefined behaviour in Debian's toml++ (toml_guard.hpp).
+add_library(lidarwx_toml_guard STATIC toml_guard/toml_guard.cpp)
+target_include_directories(lidarwx_toml_guard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/toml_guard)
+lidarwx_host_flags(lidarwx_toml_guard)
 add_subdirectory(simulator)
 add_subdirectory(trainer)
 
@@ -29,7 +33,7 @@ install(TARGETS lidarwx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # configuration loader is a library of its own: the daemon and the fuzz target link it.
 add_library(lidarwxd_config STATIC lidarwxd/config.cpp)
 target_include_directories(lidarwxd_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lidarwxd)
-target_link_libraries(lidarwxd_config PUBLIC lidarwx_device)
+target_link_libraries(lidarwxd_config PUBLIC lidarwx_device PRIVATE lidarwx_toml_guard)
 lidarwx_host_flags(lidarwxd_config)
 
 add_executable(lidarwxd lidarwxd/main.cpp)

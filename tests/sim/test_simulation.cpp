@@ -337,6 +337,30 @@ TEST(Dataset, BadSpecsNameTheKey) {
   }
 }
 
+// Non-ASCII text is fine inside strings and comments, refused elsewhere before toml++ sees
+// it (Debian's toml++ reaches undefined behaviour on some such characters: toml_guard.hpp).
+TEST(Dataset, NonAsciiOnlyInsideStringsAndComments) {
+  const std::string tail =
+      "seed = 1\nreturn_modes = [\"dual\"]\n[conditions]\nclear = true\n"
+      "[[sources]]\nname = \"a\"\nsplit = \"train\"\nscene = \"empty_road\"\nframes = 1\n";
+  DatasetSpec spec;
+  std::string error;
+  EXPECT_TRUE(parse_dataset_spec("name = \"caf\u00e9\" # \u00fcber\n" + tail, "/d/s.toml",
+                                 &spec, &error))
+      << error;
+  EXPECT_EQ(spec.name, "caf\u00e9");
+  EXPECT_TRUE(
+      parse_dataset_spec("name = \"\"\"a\\\n  b\"\"\"\n" + tail, "/d/s.toml", &spec, &error))
+      << error;
+  for (const std::string bad : {"name = \"x\"\n \u00a7 = 1\n",
+                                "name = \"\"\"a\\\n\u00a7\"\"\"\n",  // upstream issue 190
+                                "[\u01fb]\nname = \"x\"\n"}) {
+    EXPECT_FALSE(parse_dataset_spec(bad + tail, "/d/s.toml", &spec, &error)) << bad;
+    EXPECT_NE(error.find("non-ASCII character outside a string or comment"), std::string::npos)
+        << error;
+  }
+}
+
 // A frame count outside uint32 must be refused, not wrapped: -1 would ask for 4294967295
 // revolutions and 4294967297 for one.
 TEST(Dataset, FrameCountOutOfRangeIsRefused) {

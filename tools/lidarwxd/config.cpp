@@ -5,6 +5,8 @@
 
 #include <toml++/toml.h>
 
+#include "toml_guard.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string_view>
@@ -115,18 +117,18 @@ bool apply_config_table(const toml::table& t, const std::string& path, DaemonCon
 }  // namespace
 
 bool load_config_file(const std::string& path, DaemonConfig* config, std::string* error) {
-  toml::table t;
-  try {
-    t = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    *error = parse_error_text(path, e);
-    return false;
-  }
-  return apply_config_table(t, path, config, error);
+  std::string text;
+  return toml_guard::read_text_file(path, &text, error) &&
+         load_config_text(text, path, config, error);
 }
 
 bool load_config_text(std::string_view text, const std::string& origin, DaemonConfig* config,
                       std::string* error) {
+  if (const std::size_t line = toml_guard::unsafe_non_ascii_line(text); line != 0) {
+    *error = origin + ": non-ASCII character outside a string or comment (line " +
+             std::to_string(line) + ")";
+    return false;
+  }
   toml::table t;
   try {
     t = toml::parse(text, origin);

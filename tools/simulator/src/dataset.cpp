@@ -10,6 +10,7 @@
 
 #include "lidarwx/sim/scene_source.hpp"
 #include "lidarwx/sim/simulation.hpp"
+#include "toml_guard.hpp"
 
 namespace lidarwx::sim {
 namespace {
@@ -50,18 +51,18 @@ bool spec_from_table(const toml::table& t, const std::string& path, DatasetSpec*
 }  // namespace
 
 bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* error) {
-  toml::table t;
-  try {
-    t = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    *error = path + ": " + std::string(e.description());
-    return false;
-  }
-  return spec_from_table(t, path, spec, error);
+  std::string text;
+  return toml_guard::read_text_file(path, &text, error) &&
+         parse_dataset_spec(text, path, spec, error);
 }
 
 bool parse_dataset_spec(std::string_view text, const std::string& path, DatasetSpec* spec,
                         std::string* error) {
+  if (const std::size_t line = toml_guard::unsafe_non_ascii_line(text); line != 0) {
+    *error = path + ": non-ASCII character outside a string or comment (line " +
+             std::to_string(line) + ")";
+    return false;
+  }
   toml::table t;
   try {
     t = toml::parse(text, path);
