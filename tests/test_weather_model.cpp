@@ -126,7 +126,7 @@ FeatureVector random_features(std::mt19937& rng, double invalid_probability) {
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
     if (unit(rng) < invalid_probability) continue;
     v.value[f] = kRanges[f].lo + (kRanges[f].hi - kRanges[f].lo) * unit(rng);
-    v.valid_mask = static_cast<std::uint16_t>(v.valid_mask | (1U << f));
+    v.valid_mask |= std::uint64_t{1} << f;  // all 34 bits (1U << f is UB from f = 32)
   }
   return v;
 }

@@ -246,7 +246,10 @@ def case_flood(lidarwxd, lidarwx, work):
     rc, text, c = d.stop()
     total = n + 500
     check(alive and rc == 0, f"flood: daemon alive after {n} datagrams in {flood_s:.2f} s, exit 0")
-    check(rss1 - rss0 <= 256, f"flood: RSS {rss0} -> {rss1} KiB (growth <= 256 KiB)")
+    # Under AddressSanitizer (preset asan) freed memory waits in its quarantine, so RSS grows
+    # by design; the plain build checks the daemon's own memory.
+    if os.environ.get("LIDARWX_SANITIZED") != "1":
+        check(rss1 - rss0 <= 256, f"flood: RSS {rss0} -> {rss1} KiB (growth <= 256 KiB)")
     seen = c.get("udp.received", 0) + c.get("udp.dropped_oversize", 0) + c.get("udp.dropped_short", 0)
     check(seen >= 0.99 * total, f"flood: datagrams accounted for in the exit counters ({seen} of {total})")
     check(c.get("udp.dropped_oversize", 0) > 0 and c.get("udp.dropped_short", 0) > 0,

@@ -124,9 +124,8 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
 
 bool load_config_text(std::string_view text, const std::string& origin, DaemonConfig* config,
                       std::string* error) {
-  if (const std::size_t line = toml_guard::unsafe_non_ascii_line(text); line != 0) {
-    *error = origin + ": non-ASCII character outside a string or comment (line " +
-             std::to_string(line) + ")";
+  if (const std::string why = toml_guard::unsafe_character_message(text); !why.empty()) {
+    *error = origin + ": " + why;
     return false;
   }
   toml::table t;

@@ -10,13 +10,18 @@ namespace {
 
 bool is_ascii(char c) { return static_cast<unsigned char>(c) < 0x80U; }
 
+bool is_control(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  return (u < 0x20U && c != '\t' && c != '\n' && c != '\r') || u == 0x7FU;
+}
+
 bool starts_with(std::string_view text, std::size_t i, std::string_view what) {
   return text.compare(i, what.size(), what) == 0;
 }
 
 }  // namespace
 
-std::size_t unsafe_non_ascii_line(std::string_view text) {
+std::size_t unsafe_character_line(std::string_view text) {
   enum class In { code, comment, basic, literal, ml_basic, ml_literal };
   In in = In::code;
   std::size_t line = 1;
@@ -25,6 +30,9 @@ std::size_t unsafe_non_ascii_line(std::string_view text) {
     const char c = text[i];
     if (c == '\n') {
       ++line;
+    }
+    if (is_control(c)) {
+      return line;  // never valid TOML, in a string or not
     }
     if (after_line_continuation) {
       if (!is_ascii(c)) {
@@ -61,6 +69,9 @@ std::size_t unsafe_non_ascii_line(std::string_view text) {
         break;
       case In::basic:
         if (c == '\\') {
+          if (i + 1 < text.size() && !is_ascii(text[i + 1])) {
+            return line;  // no escape takes a non-ASCII character; toml++ tests it as space
+          }
           ++i;  // the escaped character; a newline here is an error toml++ reports
           line += i < text.size() && text[i] == '\n' ? 1U : 0U;
         } else if (c == '"' || c == '\n') {
@@ -75,6 +86,9 @@ std::size_t unsafe_non_ascii_line(std::string_view text) {
       case In::ml_basic:
         if (c == '\\') {
           const char next = i + 1 < text.size() ? text[i + 1] : '\0';
+          if (!is_ascii(next)) {
+            return line;  // as in a basic string
+          }
           if (next == ' ' || next == '\t' || next == '\r' || next == '\n') {
             after_line_continuation = true;
           } else {
@@ -94,6 +108,13 @@ std::size_t unsafe_non_ascii_line(std::string_view text) {
     }
   }
   return 0;
+}
+
+std::string unsafe_character_message(std::string_view text) {
+  const std::size_t line = unsafe_character_line(text);
+  return line == 0 ? std::string{}
+                   : "non-ASCII character outside a string or comment, or a control character "
+                     "(line " + std::to_string(line) + ")";
 }
 
 bool read_text_file(const std::string& path, std::string* text, std::string* error) {

@@ -58,9 +58,8 @@ bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* 
 
 bool parse_dataset_spec(std::string_view text, const std::string& path, DatasetSpec* spec,
                         std::string* error) {
-  if (const std::size_t line = toml_guard::unsafe_non_ascii_line(text); line != 0) {
-    *error = path + ": non-ASCII character outside a string or comment (line " +
-             std::to_string(line) + ")";
+  if (const std::string why = toml_guard::unsafe_character_message(text); !why.empty()) {
+    *error = path + ": " + why;
     return false;
   }
   toml::table t;
