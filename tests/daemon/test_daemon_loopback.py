@@ -279,7 +279,7 @@ def case_config(lidarwxd, lidarwx, work):
         ("[tracker]\ntimeout_ms = \"500\"\n", [], "config.toml: tracker.timeout_ms: must be an integer"),
         ("[input]\nudp = \"localhost:2368\"\n", [], "config.toml: input.udp: must be ADDR:PORT"),
         # Found by fuzz_daemon_config: Debian's toml++ reaches undefined behaviour on it.
-        (" [\u01fb:", [], "config.toml: non-ASCII character outside a string or comment (line 1)"),
+        (" [\u01fb:", [], "config.toml: character toml++ 3.3.0 cannot read safely (line 1)"),
         ("[can]\ncandump_log = \"-\"\n", ["--cycle-ms", "5"], "command line: can.cycle_ms: must be 10..10000"),
         (None, ["--udp", "127.0.0.1:0"], "can.interface: give --can IFACE and/or --candump-log FILE"),
         (None, ["--return-mode", "last", "--candump-log", "-"], "input.return_mode: must be dual or strongest"),

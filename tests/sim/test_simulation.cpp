@@ -337,26 +337,27 @@ TEST(Dataset, BadSpecsNameTheKey) {
   }
 }
 
-// Non-ASCII text is fine inside strings and comments, refused elsewhere before toml++ sees
-// it (Debian's toml++ reaches undefined behaviour on some such characters: toml_guard.hpp).
-TEST(Dataset, NonAsciiOnlyInsideStringsAndComments) {
+// Characters Debian's toml++ 3.3.0 reaches undefined behaviour on are refused before it
+// sees them, anywhere in the text (toml_guard.hpp); other non-ASCII text passes.
+TEST(Dataset, CharactersTomlCannotReadSafelyAreRefused) {
   const std::string tail =
       "seed = 1\nreturn_modes = [\"dual\"]\n[conditions]\nclear = true\n"
       "[[sources]]\nname = \"a\"\nsplit = \"train\"\nscene = \"empty_road\"\nframes = 1\n";
   DatasetSpec spec;
   std::string error;
-  EXPECT_TRUE(parse_dataset_spec("name = \"caf\u00e9\" # \u00fcber\n" + tail, "/d/s.toml",
+  EXPECT_TRUE(parse_dataset_spec("name = \"\u5317\" # \u2014 \u3000\n" + tail, "/d/s.toml",
                                  &spec, &error))
       << error;
-  EXPECT_EQ(spec.name, "caf\u00e9");
-  EXPECT_TRUE(
-      parse_dataset_spec("name = \"\"\"a\\\n  b\"\"\"\n" + tail, "/d/s.toml", &spec, &error))
-      << error;
-  for (const std::string bad : {"name = \"x\"\n \u00a7 = 1\n",
-                                "name = \"\"\"a\\\n\u00a7\"\"\"\n",  // upstream issue 190
-                                "[\u01fb]\nname = \"x\"\n"}) {
+  EXPECT_EQ(spec.name, "\u5317");
+  const std::initializer_list<std::string> refused = {
+      "name = \"caf\u00e9\"\n", "[\u01fb]\nname = \"x\"\n",
+      "name = \"\"\"a\\\n\u00a7\"\"\"\n",  // upstream issue 190
+      "name = \"x\"\n# \u30ff\n", "name = \"\ufb00\"\n", std::string("name = \"x\0\"\n", 12),
+      "name = \"\xcc\"\n"};
+  for (const std::string& bad : refused) {
     EXPECT_FALSE(parse_dataset_spec(bad + tail, "/d/s.toml", &spec, &error)) << bad;
-    EXPECT_NE(error.find("non-ASCII character outside a string or comment"), std::string::npos)
+    EXPECT_NE(error.find("/d/s.toml: character toml++ 3.3.0 cannot read safely (line "),
+              std::string::npos)
         << error;
   }
 }

@@ -1,4 +1,4 @@
-// Non-ASCII bytes outside TOML strings and comments (see toml_guard.hpp).
+// Characters Debian's toml++ cannot take safely (see toml_guard.hpp).
 #include "toml_guard.hpp"
 
 #include <fstream>
@@ -8,103 +8,64 @@ namespace lidarwx::toml_guard {
 
 namespace {
 
-bool is_ascii(char c) { return static_cast<unsigned char>(c) < 0x80U; }
-
-bool is_control(char c) {
-  const auto u = static_cast<unsigned char>(c);
-  return (u < 0x20U && c != '\t' && c != '\n' && c != '\r') || u == 0x7FU;
+bool is_control(unsigned char u) {
+  return (u < 0x20U && u != '\t' && u != '\n' && u != '\r') || u == 0x7FU;
 }
 
-bool starts_with(std::string_view text, std::size_t i, std::string_view what) {
-  return text.compare(i, what.size(), what) == 0;
+// The code points whose whitespace test in toml++ 3.3.0 ends in __builtin_unreachable().
+bool reaches_unreachable(char32_t c) {
+  return (c >= 0xA1 && c <= 0x499) || (c >= 0x2D06 && c <= 0x30FF && c != 0x3000) ||
+         (c >= 0xF7A6 && c <= 0xFEFE);
+}
+
+// One UTF-8 sequence at text[*i] (a lead byte >= 0x80); false when malformed. Advances *i
+// to its last byte.
+bool decode(std::string_view text, std::size_t* i, char32_t* out) {
+  const auto lead = static_cast<unsigned char>(text[*i]);
+  std::size_t extra = 0;
+  char32_t c = 0;
+  if ((lead & 0xE0U) == 0xC0U) {
+    extra = 1;
+    c = lead & 0x1FU;
+  } else if ((lead & 0xF0U) == 0xE0U) {
+    extra = 2;
+    c = lead & 0x0FU;
+  } else if ((lead & 0xF8U) == 0xF0U) {
+    extra = 3;
+    c = lead & 0x07U;
+  } else {
+    return false;
+  }
+  if (extra >= text.size() - *i) {
+    return false;  // truncated
+  }
+  for (std::size_t k = 1; k <= extra; ++k) {
+    const auto b = static_cast<unsigned char>(text[*i + k]);
+    if ((b & 0xC0U) != 0x80U) {
+      return false;
+    }
+    c = (c << 6U) | (b & 0x3FU);
+  }
+  *i += extra;
+  *out = c;
+  return true;
 }
 
 }  // namespace
 
 std::size_t unsafe_character_line(std::string_view text) {
-  enum class In { code, comment, basic, literal, ml_basic, ml_literal };
-  In in = In::code;
   std::size_t line = 1;
-  bool after_line_continuation = false;  // ml_basic: "\" then only whitespace so far
   for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (c == '\n') {
+    const auto u = static_cast<unsigned char>(text[i]);
+    if (u == '\n') {
       ++line;
-    }
-    if (is_control(c)) {
-      return line;  // never valid TOML, in a string or not
-    }
-    if (after_line_continuation) {
-      if (!is_ascii(c)) {
+    } else if (is_control(u)) {
+      return line;
+    } else if (u >= 0x80U) {
+      char32_t c = 0;
+      if (!decode(text, &i, &c) || reaches_unreachable(c)) {
         return line;
       }
-      if (c == ' ' || c == '\t' || c == '\r' || c == '\n') {
-        continue;
-      }
-      after_line_continuation = false;
-    }
-    switch (in) {
-      case In::code:
-        if (!is_ascii(c)) {
-          return line;
-        }
-        if (c == '#') {
-          in = In::comment;
-        } else if (starts_with(text, i, "\"\"\"")) {
-          in = In::ml_basic;
-          i += 2;
-        } else if (starts_with(text, i, "'''")) {
-          in = In::ml_literal;
-          i += 2;
-        } else if (c == '"') {
-          in = In::basic;
-        } else if (c == '\'') {
-          in = In::literal;
-        }
-        break;
-      case In::comment:
-        if (c == '\n') {
-          in = In::code;
-        }
-        break;
-      case In::basic:
-        if (c == '\\') {
-          if (i + 1 < text.size() && !is_ascii(text[i + 1])) {
-            return line;  // no escape takes a non-ASCII character; toml++ tests it as space
-          }
-          ++i;  // the escaped character; a newline here is an error toml++ reports
-          line += i < text.size() && text[i] == '\n' ? 1U : 0U;
-        } else if (c == '"' || c == '\n') {
-          in = In::code;
-        }
-        break;
-      case In::literal:
-        if (c == '\'' || c == '\n') {
-          in = In::code;
-        }
-        break;
-      case In::ml_basic:
-        if (c == '\\') {
-          const char next = i + 1 < text.size() ? text[i + 1] : '\0';
-          if (!is_ascii(next)) {
-            return line;  // as in a basic string
-          }
-          if (next == ' ' || next == '\t' || next == '\r' || next == '\n') {
-            after_line_continuation = true;
-          } else {
-            ++i;  // an escape: the escaped character is not the string's end
-          }
-        } else if (starts_with(text, i, "\"\"\"")) {
-          in = In::code;
-          i += 2;
-        }
-        break;
-      case In::ml_literal:
-        if (starts_with(text, i, "'''")) {
-          in = In::code;
-          i += 2;
-        }
-        break;
     }
   }
   return 0;
@@ -113,8 +74,9 @@ std::size_t unsafe_character_line(std::string_view text) {
 std::string unsafe_character_message(std::string_view text) {
   const std::size_t line = unsafe_character_line(text);
   return line == 0 ? std::string{}
-                   : "non-ASCII character outside a string or comment, or a control character "
-                     "(line " + std::to_string(line) + ")";
+                   : "character toml++ 3.3.0 cannot read safely (line " + std::to_string(line) +
+                         "): a control character, malformed UTF-8, or one of U+00A1..U+0499, "
+                         "U+2D06..U+30FF, U+F7A6..U+FEFE";
 }
 
 bool read_text_file(const std::string& path, std::string* text, std::string* error) {

@@ -1,10 +1,11 @@
-// Guard in front of toml++ (Debian 12: 3.3.0) for TOML text from outside. That version
-// reaches __builtin_unreachable() -- undefined behaviour -- in its Unicode whitespace test
-// for some non-ASCII characters where whitespace may stand (found by fuzz_daemon_config:
-// "[\xc7\xbb:"; upstream toml++ issues 190 and 295). TOML allows non-ASCII only inside
-// strings and comments, and control characters (but tab and newlines) nowhere, so text with
-// a non-ASCII byte anywhere else, or a control character anywhere, is refused here first
-// (the fuzzer reached the same spot through a NUL byte).
+// Guard in front of toml++ for TOML text from outside. Debian 12's toml++ 3.3.0 reaches
+// __builtin_unreachable() -- undefined behaviour -- in its Unicode whitespace test
+// (is_non_ascii_horizontal_whitespace) for the code points U+00A1..U+0499,
+// U+2D06..U+30FF (but U+3000) and U+F7A6..U+FEFE, and it runs that test wherever
+// whitespace may stand: after keys, inside values, after a backslash in a string (found by
+// fuzz_daemon_config; upstream toml++ issues 190 and 295). Which of those places a
+// character is in depends on toml++'s own parse, so the guard refuses such a character
+// anywhere, strings and comments included, and control characters (never valid TOML).
 #pragma once
 
 #include <cstddef>
@@ -13,13 +14,13 @@
 
 namespace lidarwx::toml_guard {
 
-/// The 1-based line of the first non-ASCII byte outside a string or comment (or right
-/// after a backslash in a basic string, or after a line-ending backslash of a multi-line
-/// one), or of the first control character; 0 when there is none.
+/// The 1-based line of the first character toml++ 3.3.0 cannot take safely (a code point
+/// in the ranges above, malformed UTF-8, or a control character but tab, CR and LF); 0
+/// when there is none.
 std::size_t unsafe_character_line(std::string_view text);
 
-/// Empty when unsafe_character_line() is 0, else "non-ASCII character outside a string or
-/// comment, or a control character (line N)".
+/// Empty when unsafe_character_line() is 0, else "character toml++ 3.3.0 cannot read
+/// safely (line N): ...".
 std::string unsafe_character_message(std::string_view text);
 
 /// Reads a whole file. False with *error = "PATH: cannot open" when it cannot be read.
