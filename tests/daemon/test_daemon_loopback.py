@@ -138,8 +138,11 @@ def case_weather(lidarwxd, lidarwx, work):
         latency = fog_frames[0]["t"] - (t_replay + fog_start)
         # >= 3 complete fog frames (300 ms, minus a little replay timing slack); <= 3 frames
         # + the partial frame at the seam + one status cycle + one step + 40 ms slack.
-        check(0.28 <= latency <= 0.55, f"weather: Fog entry latency {latency * 1000:.0f} ms "
-                                       f"(3-frame hysteresis: 0.28..0.55 s)")
+        # Under the sanitizers the replay's exit (the leak check) comes late, so its start,
+        # reckoned back from the exit, looks late too: only the upper bound holds there.
+        low = 0.0 if os.environ.get("LIDARWX_SANITIZED") == "1" else 0.28
+        check(low <= latency <= 0.55, f"weather: Fog entry latency {latency * 1000:.0f} ms "
+                                      f"(3-frame hysteresis: {low:.2f}..0.55 s)")
         check(all(f["weather"] == "Fog" for f in valid if f["t"] >= fog_frames[0]["t"]),
               "weather: stays Fog to the end (leave needs 30 frames)")
         check(all(f["mor"] is not None and 10 <= f["mor"] <= 100 for f in fog_frames),
