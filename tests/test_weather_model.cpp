@@ -126,7 +126,7 @@ FeatureVector random_features(std::mt19937& rng, double invalid_probability) {
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
     if (unit(rng) < invalid_probability) continue;
     v.value[f] = kRanges[f].lo + (kRanges[f].hi - kRanges[f].lo) * unit(rng);
-    v.valid_mask = static_cast<std::uint16_t>(v.valid_mask | (1U << f));
+    v.valid_mask |= std::uint64_t{1} << f;  // all 34 bits (1U << f is UB from f = 32)
   }
   return v;
 }
@@ -216,6 +216,9 @@ TEST(WeatherModel, QuantizerRoundsAndSaturatesWithCounts) {
   EXPECT_EQ(quantize_weight(1.5, 0, &clipped), 2);
   EXPECT_EQ(quantize_weight(-1.5, 0, &clipped), -2);
   EXPECT_EQ(quantize_weight(-0.49, 0, &clipped), 0);
+  // The largest double below one half: adding 0.5 before truncating rounds it up to 1.
+  EXPECT_EQ(quantize_weight(0.49999999999999994, 0, &clipped), 0);
+  EXPECT_EQ(quantize_weight(-0.49999999999999994, 0, &clipped), 0);
   EXPECT_EQ(quantize_weight(3.0, -1, &clipped), 2);  // 1.5 rounds away from zero
   EXPECT_EQ(quantize_weight(32767.99999, 16, &clipped), INT32_MAX);  // rounds into range
   EXPECT_EQ(clipped, 0U);

@@ -5,6 +5,7 @@ weather or valid flag (or every frame with --all), with the E2E check of each fr
 
 Usage: can_timeline.py LOG [--dbc docs/lidarwx.dbc] [--all] [--diag] [--t0 EPOCH_S]
 --diag: also every diagnostics frame, its page (Input .. Faults) and the page's signals.
+Exit 0; 1 when no status frame or a bad CRC; 2 when LOG is not a candump -l log.
 Importable: decode_log(log, dbc) -> list of status dicts, diagnostics dicts.
 """
 import argparse
@@ -44,7 +45,9 @@ def decode_log(log, dbc=DEFAULT_DBC):
             out_status.append({
                 "t": m.timestamp, "data": data, "counter": counter,
                 "crc_ok": raw["WxStatus_CRC"] == e2e_crc(status, db, data, counter),
-                "state": named(status, d, "SystemState"),
+                # A raw value without a name in the DBC (a foreign or corrupted frame) is
+                # shown as its number, as the weather class is.
+                "state": named(status, d, "SystemState") or str(raw["SystemState"]),
                 "weather": named(status, d, "WeatherClass") or str(raw["WeatherClass"]),
                 "valid": raw["WeatherValid"] == 1,
                 "confidence": None if raw["WeatherConfidence"] == 255
@@ -83,7 +86,11 @@ def main():
                     help="print every diagnostics frame: page and signals by their DBC names")
     ap.add_argument("--t0", type=float, default=None, help="time origin (epoch s); default: first frame")
     a = ap.parse_args()
-    frames, diag = decode_log(a.log, a.dbc)
+    try:
+        frames, diag = decode_log(a.log, a.dbc)
+    except ValueError as e:  # python-can's reader on a line that is not candump -l format
+        print(f"can_timeline: {a.log}: not a candump log ({e})", file=sys.stderr)
+        return 2
     if not frames:
         print("no status frames in", a.log)
         return 1

@@ -148,8 +148,11 @@ def case_weather(lidarwxd, lidarwx, work):
         latency = fog_frames[0]["t"] - (t_replay + fog_start)
         # >= 3 complete fog frames (300 ms, minus a little replay timing slack); <= 3 frames
         # + the partial frame at the seam + one status cycle + one step + 40 ms slack.
-        check(0.28 <= latency <= 0.55, f"weather: Fog entry latency {latency * 1000:.0f} ms "
-                                       f"(3-frame hysteresis: 0.28..0.55 s)")
+        # Under the sanitizers the replay's exit (the leak check) comes late, so its start,
+        # reckoned back from the exit, looks late too: only the upper bound holds there.
+        low = 0.0 if os.environ.get("LIDARWX_SANITIZED") == "1" else 0.28
+        check(low <= latency <= 0.55, f"weather: Fog entry latency {latency * 1000:.0f} ms "
+                                      f"(3-frame hysteresis: {low:.2f}..0.55 s)")
         check(all(f["weather"] == "Fog" for f in valid if f["t"] >= fog_frames[0]["t"]),
               "weather: stays Fog to the end (leave needs 30 frames)")
         check(all(f["mor"] is not None and 10 <= f["mor"] <= 100 for f in fog_frames),
@@ -280,7 +283,10 @@ def case_flood(lidarwxd, lidarwx, work):
     rc, text, c = d.stop()
     total = n + 500
     check(alive and rc == 0, f"flood: daemon alive after {n} datagrams in {flood_s:.2f} s, exit 0")
-    check(rss1 - rss0 <= 256, f"flood: RSS {rss0} -> {rss1} KiB (growth <= 256 KiB)")
+    # Under AddressSanitizer (preset asan) freed memory waits in its quarantine, so RSS grows
+    # by design; the plain build checks the daemon's own memory.
+    if os.environ.get("LIDARWX_SANITIZED") != "1":
+        check(rss1 - rss0 <= 256, f"flood: RSS {rss0} -> {rss1} KiB (growth <= 256 KiB)")
     seen = c.get("udp.received", 0) + c.get("udp.dropped_oversize", 0) + c.get("udp.dropped_short", 0)
     check(seen >= 0.99 * total, f"flood: datagrams accounted for in the exit counters ({seen} of {total})")
     check(c.get("udp.dropped_oversize", 0) > 0 and c.get("udp.dropped_short", 0) > 0,
@@ -312,6 +318,8 @@ def case_config(lidarwxd, lidarwx, work):
         ("[input]\nreorder_depth = 3\n", [], "config.toml: input.reorder_depth: must be 0..2"),
         ("[tracker]\nevidence_max_loss_permille = 1000\n", [],
          "config.toml: tracker.evidence_max_loss_permille: must be 0..999"),
+        # Found by fuzz_daemon_config: Debian's toml++ reaches undefined behaviour on it.
+        (" [\u01fb:", [], "config.toml: character toml++ 3.3.0 cannot read safely (line 1)"),
         ("[can]\ncandump_log = \"-\"\n", ["--cycle-ms", "5"], "command line: can.cycle_ms: must be 10..10000"),
         (None, ["--udp", "127.0.0.1:0"], "can.interface: give --can IFACE and/or --candump-log FILE"),
         (None, ["--return-mode", "last", "--candump-log", "-"], "input.return_mode: must be dual or strongest"),

@@ -337,5 +337,46 @@ TEST(Dataset, BadSpecsNameTheKey) {
   }
 }
 
+// Characters Debian's toml++ 3.3.0 reaches undefined behaviour on are refused before it
+// sees them, anywhere in the text (toml_guard.hpp); other non-ASCII text passes.
+TEST(Dataset, CharactersTomlCannotReadSafelyAreRefused) {
+  const std::string tail =
+      "seed = 1\nreturn_modes = [\"dual\"]\n[conditions]\nclear = true\n"
+      "[[sources]]\nname = \"a\"\nsplit = \"train\"\nscene = \"empty_road\"\nframes = 1\n";
+  DatasetSpec spec;
+  std::string error;
+  EXPECT_TRUE(parse_dataset_spec("name = \"\u5317\" # \u2014 \u3000\n" + tail, "/d/s.toml",
+                                 &spec, &error))
+      << error;
+  EXPECT_EQ(spec.name, "\u5317");
+  const std::initializer_list<std::string> refused = {
+      "name = \"caf\u00e9\"\n", "[\u01fb]\nname = \"x\"\n",
+      "name = \"\"\"a\\\n\u00a7\"\"\"\n",  // upstream issue 190
+      "name = \"x\"\n# \u30ff\n", "name = \"\ufb00\"\n", std::string("name = \"x\0\"\n", 12),
+      "name = \"\xcc\"\n"};
+  for (const std::string& bad : refused) {
+    EXPECT_FALSE(parse_dataset_spec(bad + tail, "/d/s.toml", &spec, &error)) << bad;
+    EXPECT_NE(error.find("/d/s.toml: character toml++ 3.3.0 cannot read safely (line "),
+              std::string::npos)
+        << error;
+  }
+}
+
+// A frame count outside uint32 must be refused, not wrapped: -1 would ask for 4294967295
+// revolutions and 4294967297 for one.
+TEST(Dataset, FrameCountOutOfRangeIsRefused) {
+  TempDir dir;
+  const std::string path = dir.file("frames.toml");
+  for (const char* frames : {"-1", "4294967297"}) {
+    std::ofstream(path) << "name = \"x\"\nseed = 1\nreturn_modes = [\"dual\"]\n[conditions]\n"
+                           "clear = true\n[[sources]]\nname = \"a\"\nsplit = \"train\"\n"
+                           "scene = \"empty_road\"\nframes = " << frames << "\n";
+    DatasetSpec spec;
+    std::string error;
+    EXPECT_FALSE(load_dataset_spec(path, &spec, &error)) << frames;
+    EXPECT_NE(error.find("frames"), std::string::npos) << error;
+  }
+}
+
 }  // namespace
 }  // namespace lidarwx::sim

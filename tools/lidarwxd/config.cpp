@@ -5,6 +5,8 @@
 
 #include <toml++/toml.h>
 
+#include "toml_guard.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string_view>
@@ -136,6 +138,18 @@ bool parse_address_port(const std::string& text, std::string* address, std::uint
   return true;
 }
 
+namespace {
+
+std::string parse_error_text(const std::string& path, const toml::parse_error& e) {
+  return path + ": " + std::string(e.description()) + " (line " +
+         std::to_string(e.source().begin.line) + ")";
+}
+
+bool apply_config_table(const toml::table& t, const std::string& path, DaemonConfig* config,
+                        std::string* error);
+
+}  // namespace
+
 bool load_config_file(const std::string& path, DaemonConfig* config, std::string* error) {
   std::string text;
   if (!host::read_small_file(path, kMaxConfigBytes + 1, "configuration file", &text, error)) {
@@ -145,14 +159,29 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
     *error = path + ": larger than 1 MiB, not a configuration file";
     return false;
   }
-  toml::table t;
-  try {
-    t = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    *error = path + ": " + std::string(e.description()) + " (line " +
-             std::to_string(e.source().begin.line) + ")";
+  return load_config_text(text, path, config, error);
+}
+
+bool load_config_text(std::string_view text, const std::string& origin, DaemonConfig* config,
+                      std::string* error) {
+  if (const std::string why = toml_guard::unsafe_character_message(text); !why.empty()) {
+    *error = origin + ": " + why;
     return false;
   }
+  toml::table t;
+  try {
+    t = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    *error = parse_error_text(origin, e);
+    return false;
+  }
+  return apply_config_table(t, origin, config, error);
+}
+
+namespace {
+
+bool apply_config_table(const toml::table& t, const std::string& path, DaemonConfig* config,
+                        std::string* error) {
   auto fail = [&](const std::string& why) {
     *error = path + ": " + why;
     return false;
@@ -224,6 +253,8 @@ bool load_config_file(const std::string& path, DaemonConfig* config, std::string
   *config = c;
   return true;
 }
+
+}  // namespace
 
 bool validate_config(const DaemonConfig& c, std::string* error) {
   auto fail = [&](const char* why) {

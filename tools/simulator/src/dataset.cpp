@@ -10,6 +10,7 @@
 
 #include "lidarwx/sim/scene_source.hpp"
 #include "lidarwx/sim/simulation.hpp"
+#include "toml_guard.hpp"
 
 namespace lidarwx::sim {
 namespace {
@@ -42,14 +43,39 @@ std::string condition_tag(const WeatherCondition& c) {
   return "clear";
 }
 
+namespace {
+
+bool spec_from_table(const toml::table& t, const std::string& path, DatasetSpec* spec,
+                     std::string* error);
+
+}  // namespace
+
 bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* error) {
+  std::string text;
+  return toml_guard::read_text_file(path, &text, error) &&
+         parse_dataset_spec(text, path, spec, error);
+}
+
+bool parse_dataset_spec(std::string_view text, const std::string& path, DatasetSpec* spec,
+                        std::string* error) {
+  if (const std::string why = toml_guard::unsafe_character_message(text); !why.empty()) {
+    *error = path + ": " + why;
+    return false;
+  }
   toml::table t;
   try {
-    t = toml::parse_file(path);
+    t = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     *error = path + ": " + std::string(e.description());
     return false;
   }
+  return spec_from_table(t, path, spec, error);
+}
+
+namespace {
+
+bool spec_from_table(const toml::table& t, const std::string& path, DatasetSpec* spec,
+                     std::string* error) {
   auto fail = [&](const std::string& key, const std::string& why) {
     *error = path + ": " + key + ": " + why;
     return false;
@@ -99,7 +125,11 @@ bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* 
     d.split = (*src)["split"].value_or(std::string{});
     d.recording = (*src)["recording"].value_or(std::string{});
     d.scene = (*src)["scene"].value_or(std::string{});
-    d.frames = static_cast<std::uint32_t>((*src)["frames"].value_or(std::int64_t{0}));
+    const std::int64_t frames = (*src)["frames"].value_or(std::int64_t{0});
+    if (frames < 0 || frames > std::int64_t{UINT32_MAX}) {
+      return fail(key + ".frames", "must be within 0..4294967295");
+    }
+    d.frames = static_cast<std::uint32_t>(frames);
     if (d.name.empty()) return fail(key + ".name", "missing");
     if (d.split != "train" && d.split != "test") return fail(key + ".split", "must be train or test");
     if (d.recording.empty() == d.scene.empty()) {
@@ -122,6 +152,8 @@ bool load_dataset_spec(const std::string& path, DatasetSpec* spec, std::string* 
   *spec = s;
   return true;
 }
+
+}  // namespace
 
 bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::string* error,
                    const std::function<void(std::size_t, std::size_t)>& progress) {
