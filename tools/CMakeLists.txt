@@ -34,7 +34,7 @@ install(TARGETS lidarwx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # configuration loader is a library of its own: the daemon and the fuzz target link it.
 add_library(lidarwxd_config STATIC lidarwxd/config.cpp)
 target_include_directories(lidarwxd_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lidarwxd)
-target_link_libraries(lidarwxd_config PUBLIC lidarwx_device PRIVATE lidarwx_toml_guard)
+target_link_libraries(lidarwxd_config PUBLIC lidarwx_device PRIVATE lidarwx_toml_guard lidarwx_linux_io)
 lidarwx_host_flags(lidarwxd_config)
 
 add_executable(lidarwxd lidarwxd/main.cpp)
