@@ -219,7 +219,9 @@ if(NOT CMAKE_CROSSCOMPILING)
     add_test(NAME models_regenerate_byte_for_byte
       COMMAND ${PROJECT_SOURCE_DIR}/tools/regenerate-models.sh --check $<TARGET_FILE:lidarwx>
               ${CMAKE_CURRENT_BINARY_DIR}/regenerated_models)
-    set_tests_properties(models_regenerate_byte_for_byte PROPERTIES TIMEOUT 1800)
+    # 651 s in one CI run, 1,256 s in a later one on the same kind of machine (the dual
+    # training is single-threaded and shares the cores with the rest of the suite).
+    set_tests_properties(models_regenerate_byte_for_byte PROPERTIES TIMEOUT 2700)
   endif()
   # lidarwx convert: every input format round-trips, sequences, a real HDL-32E revolution,
   # one-line errors (docs/convert.md).
