@@ -526,7 +526,11 @@ def case_flood(lidarwxd, lidarwx, rec):
           f"flood: daemon alive after {len(plan)} datagrams in {t_last - t_first:.2f} s "
           f"({rate:.0f}/s), exit 0")
     check(rate >= 5 * 1508, f"flood: sent at >= 5x the dual rate ({rate:.0f}/s; wanted 10x)")
-    check(seen["rss1"] - rss0 <= 256, f"flood: RSS {rss0} -> {seen['rss1']} KiB (flat: <= 256 KiB)")
+    # Under AddressSanitizer (preset asan) freed memory waits in its quarantine, so RSS grows
+    # by design; the plain build checks the daemon's own memory.
+    if os.environ.get("LIDARWX_SANITIZED") != "1":
+        check(seen["rss1"] - rss0 <= 256,
+              f"flood: RSS {rss0} -> {seen['rss1']} KiB (flat: <= 256 KiB)")
     integrity(run, cycle=False)
     valid_across(run, "through the flood")
     drops = seen["drops"] or 0
