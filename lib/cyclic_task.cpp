@@ -237,7 +237,7 @@ StepReport CyclicTask::step(MonotonicUs now, PacketSource& source, CanSink& sink
     count_up(counters_.datagrams);
     const DatagramOutcome outcome = pipeline_.process_datagram(
         datagram_.data(), size, received_us + config_.host_time_offset_us);
-    if (outcome.arrived) {  // also while held for reordering or confirming a new timeline
+    if (outcome.arrived) {  // also while held for reordering or confirming a fresh timeline
       tracker_.note_packet(received_us);
     }
     for (std::uint8_t k = 0; k < outcome.frames_completed; ++k) {

@@ -323,7 +323,7 @@ void SensorPipeline::release_oldest_held() {
     held_order_[i - 1U] = held_order_[i];
   }
   held_count_ = static_cast<std::uint8_t>(held_count_ - 1U);
-  held_order_[held_count_] = slot;  // free again once decoded
+  held_order_[held_count_] = slot;  // the slot is reusable once decoded
   const HeldPacket& h = held_[slot];
   decode(h.bytes.data(), h.layout, h.host_time_us, h.timeline);
 }

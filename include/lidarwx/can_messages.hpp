@@ -110,7 +110,7 @@ struct DiagnosticCounters {
   std::uint32_t datagram_budget_exhausted = 0;  ///< steps that stopped at the budget
   std::uint32_t frames_superseded = 0;  ///< pending frames replaced by a newer one unsent
   std::uint8_t model_check = 0;         ///< ModelCheck value of the loaded model
-  std::uint32_t timeline_resyncs = 0;   ///< sensor timestamp jumps that began a new timeline
+  std::uint32_t timeline_resyncs = 0;   ///< sensor timestamp jumps that began a fresh timeline
   std::uint32_t reordered_packets = 0;  ///< late packets accepted inside the reorder window
   std::uint8_t output_faults = 0;       ///< kOutputFault* bits, as set by the owner
 };

@@ -90,7 +90,7 @@ struct DecodeCounters {
   std::uint32_t incomplete_frames = 0;
   std::uint32_t overlong_frames = 0;
   std::uint32_t points_refused = 0;         ///< caller's point buffer was full
-  std::uint32_t timeline_resyncs = 0;       ///< sustained timestamp jumps: a new timeline begun
+  std::uint32_t timeline_resyncs = 0;       ///< sustained timestamp jumps: a fresh timeline begun
   std::uint32_t reordered_packets = 0;      ///< late packets accepted inside the reorder window
   /// Data packets whose product byte (offset 1205) names no sensor (e.g. 0x00, 0xFF):
   /// still decoded as the configured sensor, or as the one their packet timing shows.
@@ -252,7 +252,7 @@ class SensorPipeline {
   std::array<std::uint8_t, kMaxReorderDepth> held_order_{};
   std::uint8_t held_count_ = 0;
   bool decoded_now_ = false;  ///< a packet was decoded in this call
-  bool seam_pending_ = false;  ///< a new timeline began; its first group not yet placed
+  bool seam_pending_ = false;  ///< a fresh timeline began; its first group not yet placed
 
   // Output of the current call.
   std::array<FrameResult, 2> completed_{};
