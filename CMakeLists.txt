@@ -45,6 +45,7 @@ add_library(lidarwx_device STATIC
   lib/features.cpp
   lib/isolated_returns.cpp
   lib/names.cpp
+  lib/novelty_detector.cpp
   lib/roi.cpp
   lib/sensor_detector.cpp
   lib/sensor_model.cpp

@@ -89,6 +89,17 @@ PageValues page_values(const DiagnosticCounters& c, DiagPage page) {
       return {low16(c.datagram_budget_exhausted), low16(c.frames_superseded), c.model_check};
     case DiagPage::faults:
       return {low16(c.timeline_resyncs), low16(c.reordered_packets), c.output_faults};
+    case DiagPage::novelty: {
+      // Distance d^2 in whole units, 12 bits saturated; reason in the top nibble.
+      const std::int32_t units = (c.last_novelty_distance_q16 + 32768) >> 16;
+      const std::uint32_t distance =
+          units <= 0 ? 0U
+                     : (units >= kDiagNoveltyDistanceMax ? kDiagNoveltyDistanceMax
+                                                         : static_cast<std::uint32_t>(units));
+      const std::uint32_t reason = c.last_novelty_reason & 0x0FU;
+      return {low16(c.not_assessable_frames), static_cast<std::uint16_t>(distance | (reason << 12)),
+              c.last_novelty_feature};
+    }
   }
   return {};
 }
@@ -120,7 +131,10 @@ StatusSignals status_signals(const WeatherStatus& status) {
   s.system_state = static_cast<std::uint8_t>(status.state);
   s.weather_valid = status.valid;
   if (!status.valid) {
-    return s;  // every weather signal "not available"
+    if (status.not_assessable) {
+      s.weather_class = kCanClassNotAssessable;  // the weather is known to be unknowable
+    }
+    return s;  // every other weather signal "not available"
   }
   s.weather_class = static_cast<std::uint8_t>(status.weather);
   // Q0.16 -> 0.5 % steps: round(p * 200), at most 200.
@@ -270,6 +284,12 @@ bool unpack_diagnostics(const CanFrame& frame, const CanOutputConfig& config, Di
       out->timeline_resyncs = first;
       out->reordered_packets = second;
       out->output_faults = static_cast<std::uint8_t>(third);
+      break;
+    case DiagPage::novelty:
+      out->not_assessable_frames = first;
+      out->last_novelty_distance_q16 = static_cast<std::int32_t>((second & 0x0FFFU) << 16);
+      out->last_novelty_reason = static_cast<std::uint8_t>(second >> 12);
+      out->last_novelty_feature = static_cast<std::uint8_t>(third);
       break;
   }
   return true;

@@ -103,6 +103,7 @@ Status CyclicTask::configure(const CyclicTaskConfig& config, const LinearWeather
   diagnostics_pending_ = false;
   last_roi_points_ = 0;
   last_saturated_features_ = 0;
+  last_novelty_ = NoveltyResult{};
   counters_ = TaskCounters{};
   configured_ = true;
   return Status::ok;
@@ -144,6 +145,7 @@ void CyclicTask::handle_frame(const FrameResult& frame, StepReport& report) {
       decision = classify(quantized, *model_);
       classified = true;
       last_saturated_features_ = decision.saturated_features;
+      last_novelty_ = decision.novelty;
       count_up(counters_.frames_classified);
       report.frames_classified = static_cast<std::uint16_t>(report.frames_classified + 1U);
     }
@@ -287,6 +289,10 @@ DiagnosticCounters CyclicTask::diagnostics() const {
   c.timeline_resyncs = d.timeline_resyncs;
   c.reordered_packets = d.reordered_packets;
   c.output_faults = output_faults_;
+  c.not_assessable_frames = tracker_.status().not_assessable_frames;
+  c.last_novelty_distance_q16 = last_novelty_.distance_q16;
+  c.last_novelty_reason = static_cast<std::uint8_t>(last_novelty_.reason);
+  c.last_novelty_feature = last_novelty_.feature;
   return c;
 }
 

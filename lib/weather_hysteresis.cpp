@@ -14,7 +14,8 @@ std::uint8_t hysteresis_threshold(const HysteresisConfig& config, WeatherClass f
   if (from == to) {
     return 0U;
   }
-  if (from == WeatherClass::clear) {
+  if (from == WeatherClass::clear || from == WeatherClass::not_assessable ||
+      to == WeatherClass::not_assessable) {
     return config.enter_frames;
   }
   if (to == WeatherClass::clear) {
@@ -46,9 +47,9 @@ void WeatherHysteresis::decay_all_except(std::size_t keep) {
 
 bool WeatherHysteresis::add_frame(WeatherClass cls, std::uint16_t confidence_q16) {
   const auto k = static_cast<std::size_t>(cls);
-  if (k >= kClassCount || confidence_q16 < config_.min_confidence_q16 ||
+  if (k >= kReportedClassCount || confidence_q16 < config_.min_confidence_q16 ||
       (has_class_ && cls == reported_)) {
-    decay_all_except(kClassCount);
+    decay_all_except(kReportedClassCount);
     return false;
   }
   decay_all_except(k);

@@ -118,6 +118,38 @@ struct Reader {
 constexpr std::uint8_t kMagic[4] = {'L', 'W', 'X', 'M'};
 constexpr std::size_t kHeaderSize = 6;  // magic + format version
 
+void write_novelty(Writer& w, const NoveltyModel& n) {
+  w.i32(n.distance_threshold_q16);
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    w.i32(n.z_min_q16[f]);
+    w.i32(n.z_max_q16[f]);
+  }
+  for (const NoveltyGaussian& g : n.classes) {
+    for (const std::int32_t m : g.mean_q16) {
+      w.i32(m);
+    }
+    for (const std::int32_t v : g.whiten_q16) {
+      w.i32(v);
+    }
+  }
+}
+
+void read_novelty(Reader& r, NoveltyModel* n) {
+  n->distance_threshold_q16 = r.i32();
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    n->z_min_q16[f] = r.i32();
+    n->z_max_q16[f] = r.i32();
+  }
+  for (NoveltyGaussian& g : n->classes) {
+    for (std::int32_t& m : g.mean_q16) {
+      m = r.i32();
+    }
+    for (std::int32_t& v : g.whiten_q16) {
+      v = r.i32();
+    }
+  }
+}
+
 void write_roi(Writer& w, const RoiBox& r) {
   w.i32(r.x_min_mm);
   w.i32(r.x_max_mm);
@@ -147,6 +179,7 @@ const char* to_string(WeatherClass cls) {
     case WeatherClass::clear: return "clear";
     case WeatherClass::rain: return "rain";
     case WeatherClass::fog: return "fog";
+    case WeatherClass::not_assessable: return "not_assessable";
   }
   return "unknown";
 }
@@ -176,7 +209,8 @@ bool tables_in_range(const LinearWeatherModel& model) {
       return false;
     }
   }
-  return (model.regression_heads & ~(kHeadLog2Mor | kHeadRainRate)) == 0;
+  return (model.regression_heads & ~(kHeadLog2Mor | kHeadRainRate)) == 0 &&
+         novelty_in_range(model.novelty);
 }
 
 std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped) {
@@ -286,6 +320,11 @@ WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherM
   // layer's policy (HysteresisConfig::min_confidence_q16), not the classifier's.
   d.cls = static_cast<WeatherClass>(best);
   d.confidence_q16 = d.probability_q16[best];
+  d.novelty = assess_novelty(z, model.novelty);
+  if (!d.novelty.assessable) {
+    d.confidence_q16 = 0;  // unlike the training data: no confident class, no quantities
+    return d;
+  }
 
   if (d.cls == WeatherClass::fog && (model.regression_heads & kHeadLog2Mor) != 0U) {
     std::int32_t y = sat32(rshift_round(evaluate(model.log2_mor, z), kScoreFracBits - 16));
@@ -341,6 +380,8 @@ Status serialize_model(const LinearWeatherModel& model, const ModelIdentity& ide
   }
   w.head(model.log2_mor);
   w.head(model.rain_rate);
+  static_assert(kModelCoreSize == 72 + 36 * kFeatureCount, "core layout of docs/model-format.md");
+  write_novelty(w, model.novelty);  // at kModelCoreSize
   w.u32(crc32(out, w.at));
   if (written != nullptr) {
     *written = w.at;
@@ -370,8 +411,8 @@ ModelCheck check_envelope(const std::uint8_t* data, std::size_t size) {
   if (size > kModelFileSize) {
     return ModelCheck::too_long;
   }
-  Reader crc_reader{data, kModelFileSize - 4U};
-  if (crc_reader.u32() != crc32(data, kModelFileSize - 4U)) {
+  Reader crc_reader{data, kModelFileSize - kModelCrcSize};
+  if (crc_reader.u32() != crc32(data, kModelFileSize - kModelCrcSize)) {
     return ModelCheck::bad_crc;
   }
   return ModelCheck::ok;
@@ -432,6 +473,7 @@ ModelCheck parse_model(const std::uint8_t* data, std::size_t size, const ModelId
   }
   r.head(&m.log2_mor);
   r.head(&m.rain_rate);
+  read_novelty(r, &m.novelty);
 
   if (!reserved_zero || !tables_in_range(m)) {
     return ModelCheck::out_of_range;

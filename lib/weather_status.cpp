@@ -97,6 +97,9 @@ void StatusTracker::note_frame(const FrameInfo& info, const WeatherDecision* dec
   }
   if (evidence && decision != nullptr) {
     add_evidence(*decision);
+    if (!decision->novelty.assessable && status_.not_assessable_frames != UINT32_MAX) {
+      status_.not_assessable_frames += 1U;
+    }
   }
   refresh_state();
   refresh_weather_fields();
@@ -147,9 +150,13 @@ void StatusTracker::add_evidence(const WeatherDecision& decision) {
   if (status_.evidence_frames != UINT32_MAX) {
     status_.evidence_frames += 1U;
   }
-  const bool changed = hysteresis_.add_frame(decision.cls, decision.confidence_q16);
-  if (!hysteresis_.has_class()) {
-    return;  // nothing is reported yet, so nothing to smooth
+  // A frame unlike the training data is evidence for no class, only for "not assessable".
+  const bool changed =
+      decision.novelty.assessable
+          ? hysteresis_.add_frame(decision.cls, decision.confidence_q16)
+          : hysteresis_.add_frame(WeatherClass::not_assessable, UINT16_MAX);
+  if (!hysteresis_.has_class() || hysteresis_.reported() == WeatherClass::not_assessable) {
+    return;  // no class is reported, so nothing to smooth
   }
   const WeatherClass reported = hysteresis_.reported();
   if (changed) {
@@ -159,6 +166,9 @@ void StatusTracker::add_evidence(const WeatherDecision& decision) {
     } else if (reported == WeatherClass::rain) {
       rain_rate_.reset();
     }
+  }
+  if (!decision.novelty.assessable) {
+    return;  // carries no confidence and no quantities
   }
   const std::uint8_t shift = config_.smoothing_shift;
   confidence_.add(decision.probability_q16[static_cast<std::size_t>(reported)], shift);
@@ -191,9 +201,10 @@ void StatusTracker::refresh_window_summary() {
 void StatusTracker::refresh_weather_fields() {
   const WeatherClass reported = hysteresis_.reported();
   status_.weather = reported;
-  status_.confidence_q16 = confidence_.has_value() ? saturate16(static_cast<std::uint32_t>(
-                                                         confidence_.value()))
-                                                   : 0U;
+  status_.confidence_q16 = confidence_.has_value() && reported != WeatherClass::not_assessable
+                               ? saturate16(static_cast<std::uint32_t>(
+                                     confidence_.value()))
+                               : 0U;
   status_.mor_available = status_.valid && reported == WeatherClass::fog &&
                           (regression_heads_ & kHeadLog2Mor) != 0U && mor_.has_value();
   status_.mor_m = status_.mor_available ? mor_.value() : 0;
@@ -219,8 +230,14 @@ void StatusTracker::refresh_state() {
     state = SystemState::init;
   }
   status_.state = state;
+  // NotAssessable is a reported state of the weather, not of the system: the state stays
+  // VALID (or DEGRADED_INPUT) and WeatherValid is 0, so no consumer acts on a class.
   status_.valid = hysteresis_.has_class() &&
+                  hysteresis_.reported() != WeatherClass::not_assessable &&
                   (state == SystemState::valid || state == SystemState::degraded_input);
+  status_.not_assessable = hysteresis_.has_class() &&
+                           hysteresis_.reported() == WeatherClass::not_assessable &&
+                           (state == SystemState::valid || state == SystemState::degraded_input);
 }
 
 }  // namespace lidarwx

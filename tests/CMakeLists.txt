@@ -52,7 +52,8 @@ lidarwx_test(lidarwx_unit_tests
   test_isolated_returns.cpp
   test_accumulator_bounds.cpp
   test_pipeline_config.cpp
-  test_weather_model.cpp)
+  test_weather_model.cpp
+  test_novelty_detector.cpp)
 
 target_link_libraries(lidarwx_unit_tests PRIVATE lidarwx_firmware_shim)  # the C API's window
 

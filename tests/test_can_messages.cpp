@@ -92,6 +92,53 @@ TEST(CanMessages, InvalidStatusSendsNotAvailable) {
   EXPECT_FALSE(sig.weather_valid);
 }
 
+// Issue 12: NotAssessable is class 3 with WeatherValid 0 and every quantity not available.
+TEST(CanMessages, NotAssessableSendsClassThreeWithWeatherNotValid) {
+  WeatherStatus s;
+  s.state = SystemState::valid;
+  s.valid = false;
+  s.not_assessable = true;
+  s.weather = WeatherClass::not_assessable;
+  CanMessageEncoder enc;
+  CanFrame f;
+  ASSERT_EQ(enc.encode_status(CanOutputConfig{}, s, &f), Status::ok);
+  EXPECT_EQ(f.data[2] & 0x0FU, 3U);   // WeatherClass bits 16..19
+  EXPECT_EQ(f.data[2] >> 4, 1U);      // SystemState VALID
+  EXPECT_EQ(f.data[7] & 0x10U, 0U);   // WeatherValid bit 60
+  StatusSignals sig;
+  ASSERT_TRUE(unpack_status(f, CanOutputConfig{}, &sig));
+  EXPECT_EQ(sig.weather_class, kCanClassNotAssessable);
+  EXPECT_EQ(sig.confidence_half_percent, kCanConfidenceNotAvailable);
+  EXPECT_EQ(sig.mor_m, kCanMorNotAvailable);
+  EXPECT_EQ(sig.rain_rate_0p1_mm_h, kCanRainRateNotAvailable);
+  EXPECT_FALSE(sig.weather_valid);
+}
+
+TEST(CanMessages, NoveltyPageRoundTripsAndSaturates) {
+  DiagnosticCounters c;
+  c.not_assessable_frames = 70001;
+  c.last_novelty_distance_q16 = (812 << 16) + 40000;  // 812.6 -> 813
+  c.last_novelty_reason = static_cast<std::uint8_t>(NoveltyReason::feature_range);
+  c.last_novelty_feature = 33;
+  CanMessageEncoder enc;
+  CanFrame f;
+  ASSERT_EQ(enc.encode_diagnostics_page(CanOutputConfig{}, c, DiagPage::novelty, &f), Status::ok);
+  EXPECT_EQ(f.data[2], 6U);
+  DiagPage page;
+  DiagnosticCounters got;
+  ASSERT_TRUE(unpack_diagnostics(f, CanOutputConfig{}, &page, &got));
+  EXPECT_EQ(page, DiagPage::novelty);
+  EXPECT_EQ(got.not_assessable_frames, 70001U % 65536U);
+  EXPECT_EQ(got.last_novelty_distance_q16, 813 << 16);
+  EXPECT_EQ(got.last_novelty_reason, 2U);
+  EXPECT_EQ(got.last_novelty_feature, 33U);
+  c.last_novelty_distance_q16 = INT32_MAX;
+  ASSERT_EQ(enc.encode_diagnostics_page(CanOutputConfig{}, c, DiagPage::novelty, &f), Status::ok);
+  ASSERT_TRUE(unpack_diagnostics(f, CanOutputConfig{}, &page, &got));
+  EXPECT_EQ(got.last_novelty_distance_q16, kDiagNoveltyDistanceMax << 16);
+  EXPECT_EQ(got.last_novelty_reason, 2U);  // the saturated distance leaves the reason intact
+}
+
 TEST(CanMessages, DegradedInputBeforeAnyClassSendsNotAvailable) {
   WeatherStatus s = fog_status();
   s.state = SystemState::degraded_input;

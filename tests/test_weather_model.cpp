@@ -537,7 +537,7 @@ TEST(WeatherModelFile, WrongSizeMagicVersionAndRanges) {
   reseal(magic);
   EXPECT_EQ(parse_model(magic.data(), magic.size(), id, nullptr), ModelCheck::bad_magic);
   std::vector<std::uint8_t> version = bytes;
-  version[4] = 3;
+  version[4] = 4;  // a later format
   reseal(version);
   EXPECT_EQ(parse_model(version.data(), version.size(), id, nullptr),
             ModelCheck::unsupported_version);

@@ -484,6 +484,95 @@ TEST_F(Tracker, FaultAndModelMismatchOverrideEverything) {
   EXPECT_EQ(tracker.status().state, SystemState::sensor_timeout);
 }
 
+WeatherDecision not_assessable_decision(WeatherClass argmax) {
+  WeatherDecision d = decision(argmax, kSure, argmax == F ? 80 : 0);
+  d.confidence_q16 = 0;
+  d.mor_m = 0;
+  d.novelty.assessable = false;
+  d.novelty.reason = NoveltyReason::distance;
+  return d;
+}
+
+// Issue 12: frames unlike the training data are evidence for no class. enter_frames of them
+// give NotAssessable (state VALID, weather not valid, no confidence or quantities); leaving
+// it needs enter_frames agreeing assessable frames.
+TEST_F(Tracker, NotAssessableFramesEnterAndLeaveNotAssessable) {
+  run(cfg.hysteresis.enter_frames, F, true, 0, 120);
+  ASSERT_TRUE(tracker.status().valid);
+  ASSERT_EQ(tracker.status().weather, F);
+  ASSERT_TRUE(tracker.status().mor_available);
+  const WeatherDecision novel = not_assessable_decision(F);  // argmax fog, confidently
+  for (int i = 0; i < cfg.hysteresis.enter_frames; ++i) {
+    EXPECT_TRUE(tracker.status().valid) << i;
+    EXPECT_EQ(tracker.status().weather, F) << i;
+    now += 100000;
+    tracker.note_packet(now);
+    tracker.note_frame(frame(next_index++, true), &novel);
+    tracker.update(now);
+  }
+  const WeatherStatus& s = tracker.status();
+  EXPECT_EQ(s.state, SystemState::valid);
+  EXPECT_FALSE(s.valid);
+  EXPECT_TRUE(s.not_assessable);
+  EXPECT_EQ(s.weather, WeatherClass::not_assessable);
+  EXPECT_EQ(s.confidence_q16, 0U);
+  EXPECT_FALSE(s.mor_available);
+  EXPECT_FALSE(s.rain_rate_available);
+  EXPECT_EQ(s.not_assessable_frames, cfg.hysteresis.enter_frames);
+  // Mixed assessable classes do not leave it; enter_frames agreeing ones do.
+  run(1, R);
+  run(1, C);
+  EXPECT_TRUE(tracker.status().not_assessable);
+  run(cfg.hysteresis.enter_frames - 1, C);
+  EXPECT_TRUE(tracker.status().not_assessable);
+  run(1, C);
+  EXPECT_FALSE(tracker.status().not_assessable);
+  EXPECT_TRUE(tracker.status().valid);
+  EXPECT_EQ(tracker.status().weather, C);
+  EXPECT_EQ(tracker.status().confidence_q16, kSure);
+}
+
+TEST_F(Tracker, NotAssessableFromTheStartAndNotUnderAFault) {
+  const WeatherDecision novel = not_assessable_decision(R);
+  for (int i = 0; i < cfg.hysteresis.enter_frames; ++i) {
+    EXPECT_EQ(tracker.status().state, SystemState::init);
+    now += 100000;
+    tracker.note_packet(now);
+    tracker.note_frame(frame(next_index++, true), &novel);
+    tracker.update(now);
+  }
+  EXPECT_EQ(tracker.status().state, SystemState::valid);
+  EXPECT_TRUE(tracker.status().not_assessable);
+  EXPECT_FALSE(tracker.status().valid);
+  tracker.set_fault(true);
+  EXPECT_EQ(tracker.status().state, SystemState::fault);
+  EXPECT_FALSE(tracker.status().not_assessable);  // a fault says nothing about the weather
+  tracker.set_fault(false);
+  EXPECT_TRUE(tracker.status().not_assessable);
+  // A single novel frame inside a class is an outlier, as any other.
+  run(cfg.hysteresis.enter_frames, C);
+  ASSERT_EQ(tracker.status().weather, C);
+  now += 100000;
+  tracker.note_packet(now);
+  tracker.note_frame(frame(next_index++, true), &novel);
+  tracker.update(now);
+  run(1, C);
+  EXPECT_EQ(tracker.status().weather, C);
+  EXPECT_TRUE(tracker.status().valid);
+}
+
+TEST(WeatherHysteresis, NotAssessableNeedsEnterFramesBothWays) {
+  const HysteresisConfig cfg = config(3, 30, 10);
+  const WeatherClass N = WeatherClass::not_assessable;
+  WeatherHysteresis h;
+  h.reset(cfg, F);
+  EXPECT_EQ(frame_of_change(h, repeat(N, 50), 65535), cfg.enter_frames);
+  EXPECT_EQ(frame_of_change(h, repeat(C, 50)), cfg.enter_frames);  // not leave_frames
+  EXPECT_EQ(hysteresis_threshold(cfg, N, R), 3);
+  EXPECT_EQ(hysteresis_threshold(cfg, R, N), 3);
+  EXPECT_EQ(hysteresis_threshold(cfg, C, N), 3);
+}
+
 TEST(TrackerConfig, OutOfRangeValuesAreRefused) {
   StatusTracker t;
   StatusTrackerConfig c;

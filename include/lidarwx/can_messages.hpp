@@ -10,7 +10,9 @@
 // Status message (default 0x5A0, every 100 ms):
 //   bits  0..7   CRC
 //   bits  8..11  AliveCounter              0..14
-//   bits 16..19  WeatherClass              0 clear, 1 rain, 2 fog, 15 not available
+//   bits 16..19  WeatherClass              0 clear, 1 rain, 2 fog, 3 not assessable (state
+//                                          VALID or DEGRADED_INPUT, WeatherValid 0), 15 not
+//                                          available
 //   bits 20..23  SystemState               SystemState values 0..5
 //   bits 24..31  WeatherConfidence         0.5 %/bit, 0..200; 255 not available
 //   bits 32..47  VisibilityMor             1 m/bit, 0..65534 (saturated); 65535 not available
@@ -19,7 +21,7 @@
 // "Not available" whenever the weather is not valid (and MOR / rain rate also outside fog /
 // rain or without their regression head).
 //
-// Diagnostics message (default 0x5A1, one page per 100 ms, pages 0..5 in turn):
+// Diagnostics message (default 0x5A1, one page per 100 ms, pages 0..6 in turn):
 //   bits 16..23 DiagPage (multiplexor); per page two 16-bit values at bits 24 and 40 and
 //   one 8-bit value at bit 56, the low bits of monotonic counters (they wrap; take
 //   differences modulo 2^16 or 2^8), see DiagPage.
@@ -57,6 +59,7 @@ E2eProfile1Config status_e2e_config(const CanOutputConfig& config);
 E2eProfile1Config diagnostics_e2e_config(const CanOutputConfig& config);
 
 inline constexpr std::uint8_t kCanClassNotAvailable = 15;
+inline constexpr std::uint8_t kCanClassNotAssessable = 3;  ///< frames unlike the training data
 inline constexpr std::uint8_t kCanConfidenceNotAvailable = 255;
 inline constexpr std::uint16_t kCanMorNotAvailable = 65535;
 inline constexpr std::uint16_t kCanMorMax = 65534;
@@ -86,8 +89,13 @@ enum class DiagPage : std::uint8_t {
   timing = 3,          ///< deadline misses, CAN send busy, CAN send failed
   scheduling = 4,      ///< datagram budget exhausted, frames superseded, model check
   faults = 5,          ///< timeline resyncs, reordered packets, output faults (bit mask)
+  novelty = 6,         ///< not-assessable frames, last novelty distance (12 bits) and reason
+                       ///< (4 bits), feature index of the last classified frame
 };
-inline constexpr std::uint8_t kDiagPageCount = 6;
+inline constexpr std::uint8_t kDiagPageCount = 7;
+/// Page novelty: bits 40..51 the last distance d^2 in whole units, 4095 = 4095 or more;
+/// bits 52..55 its NoveltyReason; bits 56..63 the feature index.
+inline constexpr std::int32_t kDiagNoveltyDistanceMax = 4095;
 
 /// Bits of DiagnosticCounters::output_faults: an output of the owner that is failing now.
 inline constexpr std::uint8_t kOutputFaultCan = 1U << 0;         ///< the CAN driver / socket
@@ -113,6 +121,10 @@ struct DiagnosticCounters {
   std::uint32_t timeline_resyncs = 0;   ///< sensor timestamp jumps that began a fresh timeline
   std::uint32_t reordered_packets = 0;  ///< late packets accepted inside the reorder window
   std::uint8_t output_faults = 0;       ///< kOutputFault* bits, as set by the owner
+  std::uint32_t not_assessable_frames = 0;  ///< frames of evidence not assessable
+  std::int32_t last_novelty_distance_q16 = 0;  ///< sent as round(d^2), 12 bits saturated
+  std::uint8_t last_novelty_reason = 0;     ///< NoveltyReason (4 bits)
+  std::uint8_t last_novelty_feature = 0;    ///< feature index (8 bits)
 };
 
 /// Packs and protects both messages; owns their alive counters and the page rotation.

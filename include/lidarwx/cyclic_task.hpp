@@ -181,6 +181,7 @@ class CyclicTask {
 
   std::uint32_t last_roi_points_ = 0;
   std::uint8_t last_saturated_features_ = 0;
+  NoveltyResult last_novelty_{};  ///< of the last classified frame (diagnostics page 6)
   std::uint8_t output_faults_ = 0;
   TaskCounters counters_{};
 };

@@ -19,7 +19,10 @@
 //   clear -> rain or fog:  enter_frames
 //   rain or fog -> clear:  leave_frames
 //   rain <-> fog:          switch_frames
-// and all counters restart from 0.
+//   any -> not_assessable, not_assessable -> any:  enter_frames
+// and all counters restart from 0. not_assessable frames (novelty_detector.hpp) are fed
+// with full confidence: after enter_frames of them the status says NotAssessable, and
+// leaving it needs enter_frames agreeing assessable frames, as a first class does.
 //
 // Latency (in frames of evidence). Counters are never negative, so when every frame after
 // a change of the weather supports the new class k, the reported class changes at exactly
@@ -83,7 +86,7 @@ class WeatherHysteresis {
   HysteresisConfig config_{};
   bool has_class_ = false;
   WeatherClass reported_ = WeatherClass::clear;
-  std::array<std::uint8_t, kClassCount> counters_{};
+  std::array<std::uint8_t, kReportedClassCount> counters_{};
 };
 
 }  // namespace lidarwx

@@ -45,6 +45,7 @@
 #include <cstdint>
 
 #include "lidarwx/features.hpp"
+#include "lidarwx/novelty_detector.hpp"
 #include "lidarwx/roi.hpp"
 #include "lidarwx/sensor_model.hpp"
 #include "lidarwx/status.hpp"
@@ -52,8 +53,13 @@
 
 namespace lidarwx {
 
-enum class WeatherClass : std::uint8_t { clear = 0, rain = 1, fog = 2 };
+/// The model's classes are clear, rain and fog (kClassCount, indexes of its tables);
+/// not_assessable is what the status reports for frames unlike the training data
+/// (novelty_detector.hpp), never a class of the model.
+enum class WeatherClass : std::uint8_t { clear = 0, rain = 1, fog = 2, not_assessable = 3 };
 inline constexpr std::size_t kClassCount = 3;
+inline constexpr std::size_t kReportedClassCount = kClassCount + 1;  ///< with not_assessable
+static_assert(kNoveltyClassCount == kClassCount, "one novelty Gaussian per class");
 const char* to_string(WeatherClass cls);
 
 inline constexpr int kWeightFracBits = 16;               ///< weights, biases: Q15.16
@@ -93,9 +99,11 @@ struct LinearWeatherModel {
   std::uint8_t regression_heads = 0;                        ///< kHeadLog2Mor | kHeadRainRate
   LinearHead log2_mor{};   ///< log2(MOR / 1 m), evaluated when the class is fog
   LinearHead rain_rate{};  ///< mm/h, evaluated when the class is rain
+  NoveltyModel novelty{};  ///< whether a frame is assessable at all
 };
 
 /// True when every exponent, shift and head flag lies in its documented range.
+/// And the novelty tables pass novelty_in_range().
 bool tables_in_range(const LinearWeatherModel& model);
 
 /// Features in their per-feature Q formats (x_q), invalid ones replaced by fill_q.
@@ -124,13 +132,18 @@ struct WeatherDecision {
   std::int32_t mor_m = 0;          ///< meteorological optical range; 0 unless fog + head
   std::uint16_t rain_rate_q8 = 0;  ///< mm/h in Q8.8; 0 unless rain + head
   std::uint8_t saturated_features = 0;  ///< z values that hit +-128.0
+  /// Whether the frame resembles the training data. When not assessable, cls is still the
+  /// argmax (for diagnostics) but confidence_q16, mor_m and rain_rate_q8 are 0: the frame
+  /// is evidence for no class (the status layer counts it towards NotAssessable).
+  NoveltyResult novelty{};
 };
 
 /// Standardised feature f in Q16.16 (saturated; *saturated incremented when it was).
 std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling,
                          std::uint8_t* saturated);
 
-/// Integer-only evaluation of the model. Time: O(kFeatureCount * 5), stack only.
+/// Integer-only evaluation of the model, with the novelty checks (novelty_detector.hpp).
+/// Time: O(kFeatureCount * 5) plus the novelty's O(kFeatureCount^2 * 3 / 2), stack only.
 WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherModel& model);
 
 /// Softmax of the calibrated margins (see the header comment) in Q0.16.
@@ -151,11 +164,17 @@ struct ModelIdentity {
   std::uint16_t feature_version = kFeatureDefinitionVersion;
 };
 
-/// 1: 16 features (652 bytes); 2: kFeatureCount features.
-inline constexpr std::uint16_t kModelFormatVersion = 2;
+/// 1: 16 features (652 bytes); 2: kFeatureCount features; 3: and the novelty block.
+inline constexpr std::uint16_t kModelFormatVersion = 3;
 /// Header 12 + ROI 28 + scaling 16 per feature + 5 heads of (features + 1) int32 +
-/// calibration 12 + CRC 4 bytes: 1300 bytes for 34 features.
-inline constexpr std::size_t kModelFileSize = 76 + 36 * kFeatureCount;
+/// calibration 12 bytes: 1296 bytes for 34 features.
+inline constexpr std::size_t kModelCoreSize = 72 + 36 * kFeatureCount;
+/// Threshold 4 + z range 8 per feature + per class mean 4 per feature and the whitening
+/// triangle 4 per entry: 7824 bytes for 34 features.
+inline constexpr std::size_t kNoveltyBlockSize =
+    4 + 8 * kFeatureCount + kNoveltyClassCount * 4 * (kFeatureCount + kNoveltyTriangle);
+inline constexpr std::size_t kModelCrcSize = 4;
+inline constexpr std::size_t kModelFileSize = kModelCoreSize + kNoveltyBlockSize + kModelCrcSize;
 
 enum class ModelCheck : std::uint8_t {
   ok = 0,

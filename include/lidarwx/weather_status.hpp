@@ -44,6 +44,12 @@
 // is not known. In DEGRADED_INPUT the fields may be held from older frames (also from
 // before a sensor time-out); the class is kept across a time-out.
 //
+// Not assessable. A frame of evidence whose decision is not assessable (novelty_detector.hpp)
+// counts for the hysteresis' not_assessable candidate only. After enter_frames of them the
+// reported weather is WeatherClass::not_assessable: the state stays VALID (or whatever else
+// applies), `valid` is false, confidence, MOR and rain rate are not available. Leaving it
+// needs enter_frames agreeing assessable frames of one class.
+//
 // Weather fields. No class until the hysteresis has established one (clear included).
 // Then the class follows the hysteresis. The confidence is
 // the smoothed calibrated probability of the reported class over the frames of evidence
@@ -99,8 +105,10 @@ Status validate(const StatusTrackerConfig& config);
 
 struct WeatherStatus {
   SystemState state = SystemState::init;
-  bool valid = false;                      ///< a class is established, state valid or degraded_input
-  WeatherClass weather = WeatherClass::clear;  ///< meaningful only when valid
+  bool valid = false;  ///< a class (not not_assessable) is established, state valid or degraded_input
+  /// The reported weather is not_assessable, state valid or degraded_input (valid false).
+  bool not_assessable = false;
+  WeatherClass weather = WeatherClass::clear;  ///< meaningful only when valid or not_assessable
   std::uint16_t confidence_q16 = 0;        ///< smoothed probability of `weather`, Q0.16
   bool mor_available = false;              ///< valid, fog, and the model has a MOR head
   std::int32_t mor_m = 0;                  ///< smoothed MOR; 0 when not available
@@ -109,6 +117,7 @@ struct WeatherStatus {
   std::uint16_t loss_permille = 0;         ///< packet loss over the quality window
   std::uint8_t incomplete_in_window = 0;   ///< incomplete frames in the quality window
   std::uint32_t evidence_frames = 0;       ///< classified frames of evidence, saturating
+  std::uint32_t not_assessable_frames = 0;  ///< of them not assessable, saturating
 };
 
 class StatusTracker {

@@ -57,7 +57,9 @@ def check_status(frame, db, vector, index):
     check(decoded["SystemState"].named_value == states[inp["state"]],
           f"{where}: SystemState {decoded['SystemState'].named_value}")
     classes = ["Clear", "Rain", "Fog"]
-    want_class = classes[inp["weather"]] if valid else "NotAvailable"
+    # docs/can.md: NotAssessable is sent with WeatherValid 0 in states Valid / DegradedInput.
+    unknowable = not valid and inp["not_assessable"] and inp["state"] in (1, 2)
+    want_class = classes[inp["weather"]] if valid else ("NotAssessable" if unknowable else "NotAvailable")
     check(decoded["WeatherClass"].named_value == want_class,
           f"{where}: WeatherClass {decoded['WeatherClass'].named_value} != {want_class}")
     if valid:
@@ -97,6 +99,8 @@ DIAG_PAGES = {
         ("FramesSuperseded", "frames_superseded", 16), ("ModelCheck", "model_check", 8)],
     5: [("TimelineResyncs", "timeline_resyncs", 16), ("ReorderedPackets", "reordered_packets", 16),
         ("OutputFaults", "output_faults", 8)],
+    6: [("NotAssessableFrames", "not_assessable_frames", 16), ("NoveltyReason", "last_novelty_reason", 4),
+        ("NoveltyFeature", "last_novelty_feature", 8)],
 }
 
 
@@ -119,6 +123,10 @@ def check_diag(frame, db, vector, index):
               f"{where}: PacketLossWindow {decoded['PacketLossWindow'].phys_value}")
     if page == 2:
         check(decoded["RoiPoints"].raw_value == min(inp["roi_points"], 65535), f"{where}: RoiPoints")
+    if page == 6:  # d^2 to the nearest whole unit, saturated at 4095
+        want = min(round_half_up(Fraction(inp["last_novelty_distance_q16"], 65536)), 4095)
+        check(decoded["LastNoveltyDistance"].raw_value == want,
+              f"{where}: LastNoveltyDistance {decoded['LastNoveltyDistance'].raw_value} != {want}")
     other_pages = [s for p, sigs in DIAG_PAGES.items() if p != page for s, _, _ in sigs]
     check(not any(s in decoded for s in other_pages), f"{where}: signals of another page decoded")
     counter = decoded["WxDiag_AliveCounter"].raw_value

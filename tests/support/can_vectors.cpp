@@ -52,6 +52,13 @@ std::vector<WeatherStatus> status_table() {
     bad.valid = false;
     table.push_back(bad);
   }
+  WeatherStatus unknowable;  // NotAssessable: state valid, weather not valid
+  unknowable.state = SystemState::valid;
+  unknowable.not_assessable = true;
+  unknowable.weather = WeatherClass::not_assessable;
+  table.push_back(unknowable);
+  unknowable.state = SystemState::degraded_input;
+  table.push_back(unknowable);
   for (int i = 0; i < 20; ++i) {  // a sweep, also to run the alive counter past its wrap
     WeatherStatus w;
     w.state = i % 2 ? SystemState::valid : SystemState::degraded_input;
@@ -84,12 +91,13 @@ int main() {
     CanFrame f;
     if (enc.encode_status(config, s, &f) != Status::ok) return 1;
     std::printf(
-        "{\"kind\":\"status\",\"input\":{\"state\":%u,\"valid\":%s,\"weather\":%u,"
+        "{\"kind\":\"status\",\"input\":{\"state\":%u,\"valid\":%s,\"not_assessable\":%s,"
+        "\"weather\":%u,"
         "\"confidence_q16\":%u,\"mor_available\":%s,\"mor_m\":%d,"
         "\"rain_rate_available\":%s,\"rain_rate_q8\":%u},\"id\":%u,\"extended\":%s,"
         "\"data\":\"",
         static_cast<unsigned>(s.state), s.valid ? "true" : "false",
-        static_cast<unsigned>(s.weather), s.confidence_q16, s.mor_available ? "true" : "false",
+        s.not_assessable ? "true" : "false", static_cast<unsigned>(s.weather), s.confidence_q16, s.mor_available ? "true" : "false",
         s.mor_m, s.rain_rate_available ? "true" : "false", s.rain_rate_q8, f.id,
         f.extended ? "true" : "false");
     print_hex(f);
@@ -115,6 +123,11 @@ int main() {
     c.timeline_resyncs = 65539U + 7U * k;
     c.reordered_packets = 40U + k;
     c.output_faults = static_cast<std::uint8_t>(k % 4U);
+    c.not_assessable_frames = 65540U + 3U * k;
+    // 12.5 rounds to 13; 5000 saturates at 4095; 0.
+    c.last_novelty_distance_q16 = k == 0 ? 819200 : (k == 1 ? 5000 << 16 : 0);
+    c.last_novelty_reason = static_cast<std::uint8_t>(k % 3U);
+    c.last_novelty_feature = static_cast<std::uint8_t>(7U * k + 1U);
     for (std::uint8_t p = 0; p < kDiagPageCount; ++p) {
       CanFrame f;
       if (enc.encode_diagnostics(config, c, &f) != Status::ok) return 1;
@@ -125,12 +138,15 @@ int main() {
           "\"saturated_features\":%u,\"deadline_misses\":%u,\"can_send_busy\":%u,"
           "\"can_send_failed\":%u,\"datagram_budget_exhausted\":%u,\"frames_superseded\":%u,"
           "\"model_check\":%u,\"timeline_resyncs\":%u,\"reordered_packets\":%u,"
-          "\"output_faults\":%u},\"id\":%u,\"data\":\"",
+          "\"output_faults\":%u,\"not_assessable_frames\":%u,"
+          "\"last_novelty_distance_q16\":%d,\"last_novelty_reason\":%u,"
+          "\"last_novelty_feature\":%u},\"id\":%u,\"data\":\"",
           p, c.datagrams, c.missing_packets, c.malformed_datagrams, c.frames,
           c.incomplete_frames, c.loss_permille, c.frames_classified, c.roi_points,
           c.saturated_features, c.deadline_misses, c.can_send_busy, c.can_send_failed,
           c.datagram_budget_exhausted, c.frames_superseded, c.model_check, c.timeline_resyncs,
-          c.reordered_packets, c.output_faults, f.id);
+          c.reordered_packets, c.output_faults, c.not_assessable_frames,
+          c.last_novelty_distance_q16, c.last_novelty_reason, c.last_novelty_feature, f.id);
       print_hex(f);
       std::printf("\"}\n");
     }

@@ -45,7 +45,8 @@ Command add_classify_command(CLI::App& app) {
     const LinearWeatherModel* model = nullptr;
     bool failed = false;
     std::printf("frame,start_time,complete,class,confidence,p_clear,p_rain,p_fog,"
-                "score_clear,score_rain,score_fog,mor_m,rain_mm_h\n");
+                "score_clear,score_rain,score_fog,mor_m,rain_mm_h,assessable,novelty_reason,"
+                "novelty_distance,novelty_feature\n");
     RunCallbacks callbacks;
     callbacks.on_frame = [&](const FrameResult& r) {
       if (failed) {
@@ -83,7 +84,9 @@ Command add_classify_command(CLI::App& app) {
       const std::int64_t us = r.info.start_time_us;
       std::printf("%" PRIu32 ",%" PRId64 ".%06" PRId64 ",%d,%s,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,",
                   r.info.index, us / 1000000, (us % 1000000 + 1000000) % 1000000,
-                  r.info.complete ? 1 : 0, to_string(d.cls), d.confidence_q16 / 65536.0,
+                  r.info.complete ? 1 : 0,
+                  to_string(d.novelty.assessable ? d.cls : WeatherClass::not_assessable),
+                  d.confidence_q16 / 65536.0,
                   d.probability_q16[0] / 65536.0, d.probability_q16[1] / 65536.0,
                   d.probability_q16[2] / 65536.0, static_cast<double>(d.score[0]) / 4294967296.0,
                   static_cast<double>(d.score[1]) / 4294967296.0,
@@ -92,10 +95,13 @@ Command add_classify_command(CLI::App& app) {
         std::printf("%" PRId32, d.mor_m);
       }
       std::printf(",");
-      if (d.cls == WeatherClass::rain && (model->regression_heads & kHeadRainRate) != 0) {
+      if (d.novelty.assessable && d.cls == WeatherClass::rain &&
+          (model->regression_heads & kHeadRainRate) != 0) {
         std::printf("%.2f", d.rain_rate_q8 / 256.0);
       }
-      std::printf("\n");
+      std::printf(",%d,%s,%.3f,%s\n", d.novelty.assessable ? 1 : 0, to_string(d.novelty.reason),
+                  d.novelty.distance_q16 / 65536.0,
+                  feature_name(static_cast<Feature>(d.novelty.feature)));
     };
     RunSummary summary;
     if (!run_recording(a->file, capture_options(a->pipeline), config, callbacks, &summary,

@@ -133,6 +133,9 @@ Command add_eval_command(CLI::App& app) {
                                            static_cast<double>(r.frames),
                 static_cast<double>(r.max_score_error_q32) / 4294967296.0, r.clipped);
     std::printf("expected calibration error of the confidence (10 bins): %.4f\n", r.ece);
+    std::printf("not assessable (novelty check): %zu/%zu frames (truth clear %zu, rain %zu, "
+                "fog %zu)\n", r.not_assessable[0] + r.not_assessable[1] + r.not_assessable[2],
+                r.frames, r.not_assessable[0], r.not_assessable[1], r.not_assessable[2]);
     for (const auto& [mor, mae] : r.mor_mae) {
       std::printf("fog MOR %5g m: mean absolute error of the MOR estimate %7.1f m\n", mor, mae);
     }

@@ -24,6 +24,36 @@ void head(std::ostringstream& o, const LinearHead& h, const char* indent) {
   o << "}}, " << h.bias_q16 << "}";
 }
 
+template <std::size_t N>
+void values(std::ostringstream& o, const std::array<std::int32_t, N>& v) {
+  o << "{{";
+  for (std::size_t i = 0; i < N; ++i) {
+    o << (i ? ", " : "") << v[i];
+  }
+  o << "}}";
+}
+
+void novelty(std::ostringstream& o, const NoveltyModel& n) {
+  o << "    {" << n.distance_threshold_q16 << ",  // novelty: d^2 threshold, Q16.16
+     ";
+  values(o, n.z_min_q16);
+  o << ",
+     ";
+  values(o, n.z_max_q16);
+  o << ",
+     {{
+";
+  for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
+    o << "         {";
+    values(o, n.classes[c].mean_q16);
+    o << ",
+          ";
+    values(o, n.classes[c].whiten_q16);
+    o << "},  // " << to_string(static_cast<WeatherClass>(c)) << "\n";
+  }
+  o << "     }}}";
+}
+
 }  // namespace
 
 std::string model_header_text(const LinearWeatherModel& m, const ModelIdentity& id,
@@ -62,7 +92,9 @@ std::string model_header_text(const LinearWeatherModel& m, const ModelIdentity& 
   head(o, m.log2_mor, "    ");
   o << ",  // log2(MOR / 1 m)\n";
   head(o, m.rain_rate, "    ");
-  o << "};  // rain rate, mm/h\n\n}  // namespace lidarwx::models\n";
+  o << ",  // rain rate, mm/h\n";
+  novelty(o, m.novelty);
+  o << "};\n\n}  // namespace lidarwx::models\n";
   return o.str();
 }
 

@@ -77,6 +77,11 @@ Command add_train_command(CLI::App& app) {
     std::printf("regression heads (log2 MOR in fog, rain rate in rain): %s\n",
                 result.float_model.has_regression ? "fitted" : "not fitted (too few frames)");
     std::printf("clipped values in the fixed-point conversion: %u\n", result.clipped);
+    const train::NoveltyReport& nov = result.novelty;
+    std::printf("novelty: %zu features, out-of-fold d^2 quantile %.2f, max %.2f, threshold "
+                "%.2f; out-of-fold frames above it: %zu/%zu; clipped %u\n",
+                nov.used_features, nov.oof_quantile, nov.oof_max, nov.threshold,
+                nov.oof_above_threshold, nov.oof_frames, nov.clipped);
     const train::EvalResult check = train::evaluate(result.device, frames, &result.float_model);
     std::printf("training frames: fixed-point vs double decision agreement %zu/%zu, "
                 "mean IoU %.4f\n", check.agreement, check.frames, check.device.mean_iou());

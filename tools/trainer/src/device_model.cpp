@@ -158,6 +158,9 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
     const WeatherDecision decision = classify(q, model);
     result.device.add(frame.cls, decision.cls);
     ++result.frames;
+    if (!decision.novelty.assessable) {
+      ++result.not_assessable[static_cast<std::size_t>(frame.cls)];
+    }
     confidence.push_back(static_cast<double>(decision.confidence_q16) / 65536.0);
     correct.push_back(decision.cls == frame.cls);
     EvalResult::GroupResult& group = groups[group_name(frame)];

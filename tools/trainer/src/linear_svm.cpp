@@ -271,6 +271,7 @@ TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier,
   result.float_model.temperature = fit_temperature(oof_margins[chosen], oof_truth[chosen]);
   fit_regression(frames, &result.float_model);
   result.device = to_device(result.float_model, &result.clipped);
+  result.novelty = fit_novelty(frames, &result.device);
   return result;
 }
 

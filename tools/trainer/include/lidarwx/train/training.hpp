@@ -167,6 +167,7 @@ struct TrainResult {
   FloatModel float_model;
   LinearWeatherModel device{};
   std::uint32_t clipped = 0;  ///< values saturated by quantize_weight in the conversion
+  NoveltyReport novelty;      ///< the novelty tables of `device`
 };
 
 /// Grouped CV over kCostGrid and `sets` (kFeatureSets when empty), then the final model on
@@ -174,6 +175,36 @@ struct TrainResult {
 TrainResult train_model(const std::vector<Frame>& frames,
                         Classifier classifier = Classifier::svm,
                         const std::vector<FeatureSet>& sets = {});
+
+/// How the novelty tables are fitted and calibrated (docs/model-card.md, "Not assessable").
+struct NoveltyOptions {
+  double diagonal_shrinkage = 0.1;  ///< Sigma -> (1 - a) Sigma + a diag(Sigma)
+  double ridge = 0.05;              ///< + ridge * I, in standardised units
+  double quantile = 0.995;          ///< of the out-of-fold distances
+  double margin = 2.0;              ///< threshold = quantile * margin
+  double range_margin_fraction = 0.5;  ///< z range widened by this share of its span
+  double range_margin_z = 2.0;         ///< and by this many standard deviations
+};
+
+/// What fit_novelty measured (distances are d^2 in standardised units).
+struct NoveltyReport {
+  std::size_t used_features = 0;  ///< the features the class heads use
+  std::size_t oof_frames = 0;
+  double oof_quantile = 0.0;
+  double oof_max = 0.0;
+  double threshold = 0.0;
+  std::size_t oof_above_threshold = 0;  ///< out-of-fold frames that would be not assessable
+  std::uint32_t clipped = 0;
+};
+
+/// The device's standardised features z (Q16.16) of one frame.
+std::array<std::int32_t, kFeatureCount> device_z(const LinearWeatherModel& model,
+                                                  const FeatureVector& features);
+
+/// Fills model->novelty from the frames (Gaussians per class over the features the class
+/// heads use, threshold from leave-one-source-out distances). The classes must be set.
+NoveltyReport fit_novelty(const std::vector<Frame>& frames, LinearWeatherModel* model,
+                          const NoveltyOptions& options = {});
 
 /// Fixed-point model from a float model (calibration log2(e), no regression heads).
 LinearWeatherModel to_device(const FloatModel& model, std::uint32_t* clipped);
@@ -193,6 +224,9 @@ struct EvalResult {
   /// Mean absolute error of the device estimates per condition level: fog frames by MOR
   /// (estimate in m, when the frame was called fog) and rain frames by rate (mm/h, when
   /// called rain). key = the simulated MOR or rate.
+  /// Frames the novelty check called not assessable, by true class (the confusion matrix
+  /// still counts their argmax class, so it measures the classifier alone).
+  std::array<std::size_t, kClassCount> not_assessable{};
   std::vector<std::pair<double, double>> mor_mae;   ///< (MOR, MAE m), ascending
   std::vector<std::pair<double, double>> rain_mae;  ///< (rate, MAE mm/h), ascending
   std::int64_t max_score_error_q32 = 0;  ///< |device margin - double margin| max, Q32.32

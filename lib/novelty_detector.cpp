@@ -1,0 +1,122 @@
+// Novelty checks of a frame's standardised features. Formats and bounds: novelty_detector.hpp.
+#include "lidarwx/novelty_detector.hpp"
+
+namespace lidarwx {
+namespace {
+
+/// v / 2^s rounded half up; s in [1, 63].
+constexpr std::int64_t rshift_round(std::int64_t v, unsigned s) {
+  return (v >> s) + ((v >> (s - 1U)) & 1);
+}
+
+constexpr std::int64_t clamp64(std::int64_t v, std::int64_t limit) {
+  return v > limit ? limit : (v < -limit ? -limit : v);
+}
+
+// |W e| <= 2^31 * 2^24 per term, kFeatureCount terms: the row accumulator stays below 2^63.
+static_assert(kFeatureCount * (std::uint64_t{1} << 55) < (std::uint64_t{1} << 63),
+              "novelty row accumulator may overflow");
+// y_i^2 <= 2^48, kFeatureCount terms: the squared distance stays below 2^63.
+static_assert(kFeatureCount * (std::uint64_t{1} << 48) < (std::uint64_t{1} << 63),
+              "novelty distance may overflow");
+
+struct ClassDistance {
+  std::int64_t d2_q32 = 0;   ///< Q32.32
+  std::uint8_t top_row = 0;  ///< row with the largest y_i^2
+};
+
+ClassDistance class_distance(const std::array<std::int32_t, kFeatureCount>& z,
+                             const NoveltyGaussian& g) {
+  std::array<std::int64_t, kFeatureCount> e{};
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    e[f] = static_cast<std::int64_t>(z[f]) - g.mean_q16[f];  // |e| <= 2^24 (checked tables)
+  }
+  ClassDistance out;
+  std::int64_t top = -1;
+  for (std::size_t i = 0; i < kFeatureCount; ++i) {
+    std::int64_t acc = 0;
+    const std::size_t row = novelty_triangle_index(i, 0);
+    for (std::size_t j = 0; j <= i; ++j) {
+      acc += static_cast<std::int64_t>(g.whiten_q16[row + j]) * e[j];
+    }
+    const std::int64_t y = clamp64(rshift_round(acc, 16), kNoveltyYLimitQ16);
+    const std::int64_t y2 = y * y;
+    out.d2_q32 += y2;
+    if (y2 > top) {
+      top = y2;
+      out.top_row = static_cast<std::uint8_t>(i);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(NoveltyReason reason) {
+  switch (reason) {
+    case NoveltyReason::none: return "none";
+    case NoveltyReason::distance: return "distance";
+    case NoveltyReason::feature_range: return "feature_range";
+  }
+  return "unknown";
+}
+
+bool novelty_in_range(const NoveltyModel& model) {
+  if (model.distance_threshold_q16 < 0) {
+    return false;
+  }
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    if (model.z_min_q16[f] > model.z_max_q16[f]) {
+      return false;
+    }
+  }
+  for (const NoveltyGaussian& g : model.classes) {
+    for (const std::int32_t m : g.mean_q16) {
+      if (m > kNoveltyMeanLimitQ16 || m < -kNoveltyMeanLimitQ16) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+NoveltyResult assess_novelty(const std::array<std::int32_t, kFeatureCount>& z,
+                             const NoveltyModel& model) {
+  NoveltyResult result;
+  if (model.distance_threshold_q16 == 0) {
+    return result;  // no novelty tables: every frame is assessable
+  }
+  ClassDistance nearest;
+  for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
+    const ClassDistance d = class_distance(z, model.classes[c]);
+    if (c == 0U || d.d2_q32 < nearest.d2_q32) {
+      nearest = d;
+    }
+  }
+  const std::int64_t d2_q16 = rshift_round(nearest.d2_q32, 16);
+  result.distance_q16 = d2_q16 > INT32_MAX ? INT32_MAX : static_cast<std::int32_t>(d2_q16);
+
+  std::int64_t worst_excess = 0;
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    const std::int64_t below = static_cast<std::int64_t>(model.z_min_q16[f]) - z[f];
+    const std::int64_t above = static_cast<std::int64_t>(z[f]) - model.z_max_q16[f];
+    const std::int64_t excess = below > above ? below : above;
+    if (excess > worst_excess) {
+      worst_excess = excess;
+      result.feature = static_cast<std::uint8_t>(f);
+    }
+  }
+  if (worst_excess > 0) {
+    result.assessable = false;
+    result.reason = NoveltyReason::feature_range;
+  } else if (result.distance_q16 > model.distance_threshold_q16) {
+    result.assessable = false;
+    result.reason = NoveltyReason::distance;
+    result.feature = nearest.top_row;
+  } else {
+    result.feature = nearest.top_row;
+  }
+  return result;
+}
+
+}  // namespace lidarwx
