@@ -403,6 +403,56 @@ TEST(CyclicTask, DeadlineMissesAndFaultReachTheBus) {
             static_cast<int>(SystemState::fault));
 }
 
+// Issue 12: a scene unlike the training data (a wall at 1 m, outside the trained range of
+// mean_r_echo1) goes out as NotAssessable with WeatherValid 0, never as a class; diagnostics
+// page 6 names the reason and the feature; the known scene afterwards is Clear again.
+TEST(CyclicTask, SceneOutsideTheTrainedRangeIsNotAssessableOnTheBus) {
+  Rig rig;
+  const auto f = static_cast<std::size_t>(Feature::mean_r_echo1);
+  NoveltyModel& n = rig.model.novelty;
+  n.distance_threshold_q16 = 1000 << 16;  // the range check decides here
+  n.z_min_q16.fill(-kZLimitQ16);
+  n.z_max_q16.fill(kZLimitQ16);
+  n.z_min_q16[f] = -(52429);  // -0.8: 2 m and nearer are outside (z = (x - 10 m) / 10 m)
+  ASSERT_EQ(rig.configure(rig.config), Status::ok);
+  rig.run_until(kStart + 1000000);
+  ASSERT_EQ(rig.decode(rig.status_frames().back()).weather_class,
+            static_cast<int>(WeatherClass::clear));
+  rig.sensor.distance_raw = 500;  // 1 m: the model would call it fog, confidently
+  const std::size_t wall_from = rig.status_frames().size();
+  rig.run_until(kStart + 2000000);
+  const std::vector<SentFrame> frames = rig.status_frames();
+  bool saw_fog = false;
+  for (std::size_t i = wall_from; i < frames.size(); ++i) {
+    saw_fog = saw_fog || rig.decode(frames[i]).weather_class == static_cast<int>(WeatherClass::fog);
+  }
+  EXPECT_FALSE(saw_fog);
+  const StatusSignals last = rig.decode(frames.back());
+  EXPECT_EQ(last.weather_class, kCanClassNotAssessable);
+  EXPECT_FALSE(last.weather_valid);
+  EXPECT_EQ(last.system_state, static_cast<int>(SystemState::valid));
+  EXPECT_EQ(last.confidence_half_percent, kCanConfidenceNotAvailable);
+  EXPECT_EQ(last.mor_m, kCanMorNotAvailable);
+  DiagPage page;
+  DiagnosticCounters d;
+  bool seen_novelty = false;
+  for (const SentFrame& sent : rig.frames_with_id(rig.config.can.diagnostics_id)) {
+    ASSERT_TRUE(unpack_diagnostics(sent.frame, rig.config.can, &page, &d));
+    if (page == DiagPage::novelty && sent.time > kStart + 1500000) {
+      seen_novelty = true;
+      EXPECT_GE(d.not_assessable_frames, 5U);
+      EXPECT_EQ(d.last_novelty_reason, static_cast<std::uint8_t>(NoveltyReason::feature_range));
+      EXPECT_EQ(d.last_novelty_feature, f);
+    }
+  }
+  EXPECT_TRUE(seen_novelty);
+  rig.sensor.distance_raw = 7500;  // 15 m again
+  rig.run_until(kStart + 3000000);
+  const StatusSignals back = rig.decode(rig.status_frames().back());
+  EXPECT_EQ(back.weather_class, static_cast<int>(WeatherClass::clear));
+  EXPECT_TRUE(back.weather_valid);
+}
+
 TEST(CyclicTask, InvalidConfigurationIsRefusedAndAnUnconfiguredTaskDoesNothing) {
   static CyclicTask task;
   CyclicTaskConfig c;

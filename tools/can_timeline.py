@@ -4,7 +4,7 @@ and prints a readable timeline of the weather status: one line per change of sta
 weather or valid flag (or every frame with --all), with the E2E check of each frame.
 
 Usage: can_timeline.py LOG [--dbc docs/lidarwx.dbc] [--all] [--diag] [--t0 EPOCH_S]
---diag: also every diagnostics frame, its page (Input .. Faults) and the page's signals.
+--diag: also every diagnostics frame, its page (Input .. Novelty) and the page's signals.
 Exit 0; 1 when no status frame or a bad CRC; 2 when LOG is not a candump -l log.
 Importable: decode_log(log, dbc) -> list of status dicts, diagnostics dicts.
 """

@@ -25,7 +25,8 @@ def check(name, condition, detail=""):
 
 
 COLUMNS = ["frame", "start_time", "complete", "class", "confidence", "p_clear", "p_rain",
-           "p_fog", "score_clear", "score_rain", "score_fog", "mor_m", "rain_mm_h"]
+           "p_fog", "score_clear", "score_rain", "score_fog", "mor_m", "rain_mm_h",
+           "assessable", "novelty_reason", "novelty_distance", "novelty_feature"]
 einride = os.path.join(DATA, "einride_strongest_400pkts.bin")
 dual_model = os.path.join(ROOT, "models", "vlp16_dual.lwxm")
 strongest_model = os.path.join(ROOT, "models", "vlp16_strongest.lwxm")
@@ -45,8 +46,11 @@ with tempfile.TemporaryDirectory() as tmp:
     features = run("features", fog, "--format", "csv")
     check("one row per frame, as lidarwx features",
           len(rows) == len(features.stdout.splitlines()) - 1 and len(rows) > 3, len(rows))
-    check("classes are clear, rain or fog", all(r["class"] in ("clear", "rain", "fog") for r in rows))
-    for r in rows:
+    check("classes are clear, rain, fog or not_assessable",
+          all(r["class"] in ("clear", "rain", "fog", "not_assessable") for r in rows))
+    check("not_assessable exactly when the novelty check says so",
+          all((r["class"] == "not_assessable") == (r["assessable"] == "0") for r in rows))
+    for r in (r for r in rows if r["assessable"] == "1"):
         p = [float(r["p_clear"]), float(r["p_rain"]), float(r["p_fog"])]
         if abs(sum(p) - 1.0) > 1e-3 or abs(float(r["confidence"]) - max(p)) > 1e-4:
             check("probabilities sum to 1 and the confidence is the largest", False, r)

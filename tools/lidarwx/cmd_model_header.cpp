@@ -34,20 +34,15 @@ void values(std::ostringstream& o, const std::array<std::int32_t, N>& v) {
 }
 
 void novelty(std::ostringstream& o, const NoveltyModel& n) {
-  o << "    {" << n.distance_threshold_q16 << ",  // novelty: d^2 threshold, Q16.16
-     ";
+  o << "    {" << n.distance_threshold_q16 << ",  // novelty: d^2 threshold, Q16.16\n     ";
   values(o, n.z_min_q16);
-  o << ",
-     ";
+  o << ",\n     ";
   values(o, n.z_max_q16);
-  o << ",
-     {{
-";
+  o << ",\n     {{\n";
   for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
     o << "         {";
     values(o, n.classes[c].mean_q16);
-    o << ",
-          ";
+    o << ",\n          ";
     values(o, n.classes[c].whiten_q16);
     o << "},  // " << to_string(static_cast<WeatherClass>(c)) << "\n";
   }

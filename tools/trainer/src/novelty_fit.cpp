@@ -76,7 +76,7 @@ double quantile(std::vector<double> values, double q) {
 std::array<std::int32_t, kFeatureCount> device_z(const LinearWeatherModel& model,
                                                   const FeatureVector& features) {
   QuantizedFeatures q;
-  quantize_features(features, model, &q, nullptr);
+  (void)quantize_features(features, model, &q, nullptr);  // q is never null
   std::array<std::int32_t, kFeatureCount> z{};
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
     z[f] = standardize(q.x_q[f], model.scaling[f], nullptr);

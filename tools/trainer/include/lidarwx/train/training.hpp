@@ -159,23 +159,6 @@ std::size_t choose_model(const std::vector<CvScore>& cv);
 /// with one fold's validation frames left out. Deterministic; 0 with fewer than two folds.
 double jackknife_standard_error(const std::vector<Confusion>& fold_confusions);
 
-struct TrainResult {
-  std::vector<CvScore> cv;
-  Classifier classifier = Classifier::svm;  ///< the family chosen (never `best`)
-  FeatureSet features = FeatureSet::all;     ///< the feature set chosen
-  double cost = 0.0;  ///< chosen C (smallest within one standard error of the best mean IoU)
-  FloatModel float_model;
-  LinearWeatherModel device{};
-  std::uint32_t clipped = 0;  ///< values saturated by quantize_weight in the conversion
-  NoveltyReport novelty;      ///< the novelty tables of `device`
-};
-
-/// Grouped CV over kCostGrid and `sets` (kFeatureSets when empty), then the final model on
-/// all frames. frames must not be empty.
-TrainResult train_model(const std::vector<Frame>& frames,
-                        Classifier classifier = Classifier::svm,
-                        const std::vector<FeatureSet>& sets = {});
-
 /// How the novelty tables are fitted and calibrated (docs/model-card.md, "Not assessable").
 struct NoveltyOptions {
   double diagonal_shrinkage = 0.1;  ///< Sigma -> (1 - a) Sigma + a diag(Sigma)
@@ -196,6 +179,23 @@ struct NoveltyReport {
   std::size_t oof_above_threshold = 0;  ///< out-of-fold frames that would be not assessable
   std::uint32_t clipped = 0;
 };
+
+struct TrainResult {
+  std::vector<CvScore> cv;
+  Classifier classifier = Classifier::svm;  ///< the family chosen (never `best`)
+  FeatureSet features = FeatureSet::all;     ///< the feature set chosen
+  double cost = 0.0;  ///< chosen C (smallest within one standard error of the best mean IoU)
+  FloatModel float_model;
+  LinearWeatherModel device{};
+  std::uint32_t clipped = 0;  ///< values saturated by quantize_weight in the conversion
+  NoveltyReport novelty;      ///< the novelty tables of `device`
+};
+
+/// Grouped CV over kCostGrid and `sets` (kFeatureSets when empty), then the final model on
+/// all frames. frames must not be empty.
+TrainResult train_model(const std::vector<Frame>& frames,
+                        Classifier classifier = Classifier::svm,
+                        const std::vector<FeatureSet>& sets = {});
 
 /// The device's standardised features z (Q16.16) of one frame.
 std::array<std::int32_t, kFeatureCount> device_z(const LinearWeatherModel& model,
