@@ -37,6 +37,11 @@ constexpr unsigned kConfidenceBit = 24;
 constexpr unsigned kMorBit = 32;
 constexpr unsigned kRainBit = 48;
 constexpr unsigned kValidBit = 60;
+constexpr unsigned kMorLowBit = 16;
+constexpr unsigned kMorHighBit = 28;
+constexpr unsigned kRainLowBit = 40;
+constexpr unsigned kRainHighBit = 52;
+constexpr unsigned kIntervalBits = 12;
 constexpr unsigned kPageBit = 16;
 constexpr unsigned kFirstValueBit = 24;
 constexpr unsigned kSecondValueBit = 40;
@@ -59,6 +64,17 @@ E2eProfile1Config e2e_config(std::uint16_t data_id, E2eDataIdMode mode) {
   c.counter_offset_bits = kCounterBit;
   c.data_id_nibble_offset_bits = 12;
   return c;
+}
+
+/// Q8.8 mm/h -> 0.1 mm/h: round(q8 * 10 / 256); 65535 -> 2560.
+std::uint16_t tenths_mm_h(std::uint16_t rain_q8) {
+  return static_cast<std::uint16_t>((std::uint32_t{rain_q8} * 10U + 128U) >> 8);
+}
+
+std::uint16_t interval_mor(std::int32_t mor_m) {
+  return mor_m <= 0 ? std::uint16_t{0}
+         : mor_m > kCanIntervalMax ? kCanIntervalMax
+                                   : static_cast<std::uint16_t>(mor_m);
 }
 
 std::uint16_t low16(std::uint32_t v) { return static_cast<std::uint16_t>(v & 0xFFFFU); }
@@ -98,8 +114,12 @@ PageValues page_values(const DiagnosticCounters& c, DiagPage page) {
 Status validate(const CanOutputConfig& config) {
   if (!id_in_range(config.status_id, config.extended_ids) ||
       !id_in_range(config.diagnostics_id, config.extended_ids) ||
-      config.status_id == config.diagnostics_id ||
-      config.status_data_id == config.diagnostics_data_id || config.status_cycle_us <= 0 ||
+      !id_in_range(config.quantities_id, config.extended_ids) ||
+      config.status_id == config.diagnostics_id || config.status_id == config.quantities_id ||
+      config.diagnostics_id == config.quantities_id ||
+      config.status_data_id == config.diagnostics_data_id ||
+      config.status_data_id == config.quantities_data_id ||
+      config.diagnostics_data_id == config.quantities_data_id || config.status_cycle_us <= 0 ||
       config.diagnostics_cycle_us <= 0 ||
       validate(status_e2e_config(config)) != Status::ok) {
     return Status::invalid_argument;
@@ -113,6 +133,26 @@ E2eProfile1Config status_e2e_config(const CanOutputConfig& config) {
 
 E2eProfile1Config diagnostics_e2e_config(const CanOutputConfig& config) {
   return e2e_config(config.diagnostics_data_id, config.data_id_mode);
+}
+
+E2eProfile1Config quantities_e2e_config(const CanOutputConfig& config) {
+  return e2e_config(config.quantities_data_id, config.data_id_mode);
+}
+
+QuantitySignals quantity_signals(const WeatherStatus& status) {
+  QuantitySignals q;
+  if (!status.valid) {
+    return q;
+  }
+  if (status.mor_available && status.mor_interval_available) {
+    q.mor_low_m = interval_mor(status.mor_low_m);
+    q.mor_high_m = interval_mor(status.mor_high_m);
+  }
+  if (status.rain_rate_available && status.rain_interval_available) {
+    q.rain_low_0p1_mm_h = tenths_mm_h(status.rain_low_q8);  // <= 2560 < kCanIntervalMax
+    q.rain_high_0p1_mm_h = tenths_mm_h(status.rain_high_q8);
+  }
+  return q;
 }
 
 StatusSignals status_signals(const WeatherStatus& status) {
@@ -132,9 +172,7 @@ StatusSignals status_signals(const WeatherStatus& status) {
                                           : static_cast<std::uint16_t>(status.mor_m);
   }
   if (status.rain_rate_available) {
-    // Q8.8 mm/h -> 0.1 mm/h: round(q8 * 10 / 256); 65535 -> 2560, below the maximum.
-    s.rain_rate_0p1_mm_h =
-        static_cast<std::uint16_t>((std::uint32_t{status.rain_rate_q8} * 10U + 128U) >> 8);
+    s.rain_rate_0p1_mm_h = tenths_mm_h(status.rain_rate_q8);  // <= 2560, below the maximum
   }
   return s;
 }
@@ -142,7 +180,32 @@ StatusSignals status_signals(const WeatherStatus& status) {
 void CanMessageEncoder::reset() {
   status_sender_.reset();
   diagnostics_sender_.reset();
+  quantities_sender_.reset();
   next_page_ = 0;
+}
+
+Status CanMessageEncoder::encode_quantities(const CanOutputConfig& config,
+                                            const WeatherStatus& status, CanFrame* out) {
+  if (out == nullptr || validate(config) != Status::ok) {
+    return Status::invalid_argument;
+  }
+  const QuantitySignals q = quantity_signals(status);
+  std::uint64_t w = 0;
+  put_bits(w, kMorLowBit, kIntervalBits, q.mor_low_m);
+  put_bits(w, kMorHighBit, kIntervalBits, q.mor_high_m);
+  put_bits(w, kRainLowBit, kIntervalBits, q.rain_low_0p1_mm_h);
+  put_bits(w, kRainHighBit, kIntervalBits, q.rain_high_0p1_mm_h);
+  CanFrame frame;
+  frame.id = config.quantities_id;
+  frame.extended = config.extended_ids;
+  frame.dlc = kFrameBytes;
+  store_word(w, frame.data);
+  if (quantities_sender_.protect(quantities_e2e_config(config), frame.data.data()) !=
+      Status::ok) {
+    return Status::invalid_argument;
+  }
+  *out = frame;
+  return Status::ok;
 }
 
 Status CanMessageEncoder::encode_status(const CanOutputConfig& config,
@@ -222,6 +285,23 @@ bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusS
   s.rain_rate_0p1_mm_h = static_cast<std::uint16_t>(get_bits(w, kRainBit, 12));
   s.weather_valid = get_bits(w, kValidBit, 1) != 0U;
   *out = s;
+  return true;
+}
+
+bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config,
+                       QuantitySignals* out) {
+  if (out == nullptr || !is_message(frame, config.quantities_id, config.extended_ids)) {
+    return false;
+  }
+  const std::uint64_t w = load_word(frame.data);
+  QuantitySignals q;
+  q.crc = static_cast<std::uint8_t>(get_bits(w, 0, 8));
+  q.alive_counter = static_cast<std::uint8_t>(get_bits(w, kCounterBit, 4));
+  q.mor_low_m = static_cast<std::uint16_t>(get_bits(w, kMorLowBit, kIntervalBits));
+  q.mor_high_m = static_cast<std::uint16_t>(get_bits(w, kMorHighBit, kIntervalBits));
+  q.rain_low_0p1_mm_h = static_cast<std::uint16_t>(get_bits(w, kRainLowBit, kIntervalBits));
+  q.rain_high_0p1_mm_h = static_cast<std::uint16_t>(get_bits(w, kRainHighBit, kIntervalBits));
+  *out = q;
   return true;
 }
 

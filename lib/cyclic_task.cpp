@@ -100,6 +100,7 @@ Status CyclicTask::configure(const CyclicTaskConfig& config, const LinearWeather
   last_status_encoded_ = 0;
   last_status_state_ = SystemState::init;
   status_pending_ = false;
+  quantities_pending_ = false;
   diagnostics_pending_ = false;
   last_roi_points_ = 0;
   last_saturated_features_ = 0;
@@ -167,8 +168,14 @@ void CyclicTask::schedule(MonotonicUs now, bool frame_ended) {
     if (status_pending_) {
       count_up(counters_.frames_superseded);
     }
+    if (quantities_pending_) {
+      count_up(counters_.frames_superseded);
+    }
     status_pending_ =
         encoder_.encode_status(config_.can, tracker_.status(), &pending_status_) == Status::ok;
+    // The intervals travel with the status they belong to, same moment, same cycle.
+    quantities_pending_ = encoder_.encode_quantities(config_.can, tracker_.status(),
+                                                     &pending_quantities_) == Status::ok;
     last_status_encoded_ = now;
     last_status_state_ = tracker_.status().state;
     if (!config_.send_status_at_frame_end) {
@@ -215,6 +222,7 @@ void CyclicTask::send_pending(CanSink& sink, StepReport& report) {
     }
   };
   send(pending_status_, status_pending_, counters_.status_frames_sent);
+  send(pending_quantities_, quantities_pending_, counters_.quantities_frames_sent);
   send(pending_diagnostics_, diagnostics_pending_, counters_.diagnostics_frames_sent);
 }
 

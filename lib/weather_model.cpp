@@ -67,6 +67,20 @@ std::int64_t evaluate(const LinearHead& head, const std::array<std::int32_t, kFe
   return acc;
 }
 
+/// log2(MOR / 1 m) in Q16 -> metres: clamped to [0, 20], then 2^y.
+std::int32_t mor_from_log2_q16(std::int32_t y) {
+  y = y < 0 ? 0 : (y > kMaxLog2MorQ16 ? kMaxLog2MorQ16 : y);
+  // 2^y = 2^(y - 21) * 2^21; 2^(y - 21) <= 2^-1 in Q2.30, so >> 9 gives metres.
+  const std::uint32_t v = exp2_neg_q30(static_cast<std::uint32_t>((21 << 16) - y));
+  return static_cast<std::int32_t>((v >> 9) + ((v >> 8) & 1U));
+}
+
+/// Rain-rate head output in Q32.32 -> Q8.8 mm/h clamped to [0, 65535].
+std::uint16_t rain_q8_from_q32(std::int64_t y_q32) {
+  const std::int64_t y = rshift_round(y_q32, kScoreFracBits - 8);
+  return static_cast<std::uint16_t>(y < 0 ? 0 : (y > 65535 ? 65535 : y));
+}
+
 // ---- little-endian byte stream ---------------------------------------------------------
 
 struct Writer {
@@ -176,7 +190,19 @@ bool tables_in_range(const LinearWeatherModel& model) {
       return false;
     }
   }
-  return (model.regression_heads & ~(kHeadLog2Mor | kHeadRainRate)) == 0;
+  if ((model.regression_heads & ~(kHeadLog2Mor | kHeadRainRate | kHeadIntervals)) != 0) {
+    return false;
+  }
+  const RegressionIntervals& i = model.intervals;
+  if ((model.regression_heads & kHeadIntervals) == 0U) {  // no block: all offsets zero
+    return i.log2_mor_low_q16 == 0 && i.log2_mor_high_q16 == 0 && i.rain_low_q16 == 0 &&
+           i.rain_high_q16 == 0;
+  }
+  return (model.regression_heads & (kHeadLog2Mor | kHeadRainRate)) ==
+             (kHeadLog2Mor | kHeadRainRate) &&
+         i.log2_mor_low_q16 <= 0 && i.log2_mor_high_q16 >= 0 && i.rain_low_q16 <= 0 &&
+         i.rain_high_q16 >= 0 && i.log2_mor_high_q16 <= kMaxLog2MorQ16 &&
+         i.log2_mor_low_q16 >= -kMaxLog2MorQ16;
 }
 
 std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped) {
@@ -287,16 +313,22 @@ WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherM
   d.cls = static_cast<WeatherClass>(best);
   d.confidence_q16 = d.probability_q16[best];
 
+  const bool intervals = (model.regression_heads & kHeadIntervals) != 0U;
   if (d.cls == WeatherClass::fog && (model.regression_heads & kHeadLog2Mor) != 0U) {
-    std::int32_t y = sat32(rshift_round(evaluate(model.log2_mor, z), kScoreFracBits - 16));
-    y = y < 0 ? 0 : (y > kMaxLog2MorQ16 ? kMaxLog2MorQ16 : y);
-    // 2^y = 2^(y - 21) * 2^21; 2^(y - 21) <= 2^-1 in Q2.30, so >> 9 gives metres.
-    const std::uint32_t v = exp2_neg_q30(static_cast<std::uint32_t>((21 << 16) - y));
-    d.mor_m = static_cast<std::int32_t>((v >> 9) + ((v >> 8) & 1U));
+    const std::int32_t y = sat32(rshift_round(evaluate(model.log2_mor, z), kScoreFracBits - 16));
+    d.mor_m = mor_from_log2_q16(y);
+    if (intervals) {
+      d.mor_low_m = mor_from_log2_q16(sat32(std::int64_t{y} + model.intervals.log2_mor_low_q16));
+      d.mor_high_m = mor_from_log2_q16(sat32(std::int64_t{y} + model.intervals.log2_mor_high_q16));
+    }
   }
   if (d.cls == WeatherClass::rain && (model.regression_heads & kHeadRainRate) != 0U) {
-    const std::int64_t y = rshift_round(evaluate(model.rain_rate, z), kScoreFracBits - 8);
-    d.rain_rate_q8 = static_cast<std::uint16_t>(y < 0 ? 0 : (y > 65535 ? 65535 : y));
+    const std::int64_t y_q32 = evaluate(model.rain_rate, z);
+    d.rain_rate_q8 = rain_q8_from_q32(y_q32);
+    if (intervals) {  // offsets Q15.16 -> Q32.32; |acc| < 2^60, |offset << 16| < 2^47
+      d.rain_low_q8 = rain_q8_from_q32(y_q32 + std::int64_t{model.intervals.rain_low_q16} * 65536);
+      d.rain_high_q8 = rain_q8_from_q32(y_q32 + std::int64_t{model.intervals.rain_high_q16} * 65536);
+    }
   }
   return d;
 }
@@ -341,6 +373,11 @@ Status serialize_model(const LinearWeatherModel& model, const ModelIdentity& ide
   }
   w.head(model.log2_mor);
   w.head(model.rain_rate);
+  // Interval block (format 3), self-contained: kModelIntervalBlockSize bytes.
+  w.i32(model.intervals.log2_mor_low_q16);
+  w.i32(model.intervals.log2_mor_high_q16);
+  w.i32(model.intervals.rain_low_q16);
+  w.i32(model.intervals.rain_high_q16);
   w.u32(crc32(out, w.at));
   if (written != nullptr) {
     *written = w.at;
@@ -432,6 +469,10 @@ ModelCheck parse_model(const std::uint8_t* data, std::size_t size, const ModelId
   }
   r.head(&m.log2_mor);
   r.head(&m.rain_rate);
+  m.intervals.log2_mor_low_q16 = r.i32();
+  m.intervals.log2_mor_high_q16 = r.i32();
+  m.intervals.rain_low_q16 = r.i32();
+  m.intervals.rain_high_q16 = r.i32();
 
   if (!reserved_zero || !tables_in_range(m)) {
     return ModelCheck::out_of_range;

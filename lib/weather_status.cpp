@@ -156,17 +156,26 @@ void StatusTracker::add_evidence(const WeatherDecision& decision) {
     confidence_.reset();
     if (reported == WeatherClass::fog) {
       mor_.reset();
+      mor_low_.reset();
+      mor_high_.reset();
     } else if (reported == WeatherClass::rain) {
       rain_rate_.reset();
+      rain_low_.reset();
+      rain_high_.reset();
     }
   }
   const std::uint8_t shift = config_.smoothing_shift;
   confidence_.add(decision.probability_q16[static_cast<std::size_t>(reported)], shift);
   if (decision.cls == WeatherClass::fog && decision.mor_m > 0) {
     mor_.add(decision.mor_m, shift);
+    // Same samples and shift as the point: the smoothed bounds keep low <= point <= high.
+    mor_low_.add(decision.mor_low_m, shift);
+    mor_high_.add(decision.mor_high_m, shift);
   }
   if (decision.cls == WeatherClass::rain) {
     rain_rate_.add(decision.rain_rate_q8, shift);
+    rain_low_.add(decision.rain_low_q8, shift);
+    rain_high_.add(decision.rain_high_q8, shift);
   }
 }
 
@@ -203,6 +212,18 @@ void StatusTracker::refresh_weather_fields() {
   status_.rain_rate_q8 =
       status_.rain_rate_available ? saturate16(static_cast<std::uint32_t>(rain_rate_.value()))
                                   : 0U;
+  // The intervals follow their point value, when the model has them.
+  const bool intervals = (regression_heads_ & kHeadIntervals) != 0U;
+  status_.mor_interval_available = status_.mor_available && intervals;
+  status_.mor_low_m = status_.mor_interval_available ? mor_low_.value() : 0;
+  status_.mor_high_m = status_.mor_interval_available ? mor_high_.value() : 0;
+  status_.rain_interval_available = status_.rain_rate_available && intervals;
+  status_.rain_low_q8 =
+      status_.rain_interval_available ? saturate16(static_cast<std::uint32_t>(rain_low_.value()))
+                                      : 0U;
+  status_.rain_high_q8 =
+      status_.rain_interval_available ? saturate16(static_cast<std::uint32_t>(rain_high_.value()))
+                                      : 0U;
 }
 
 void StatusTracker::refresh_state() {

@@ -23,7 +23,8 @@ add_executable(lidarwx
 target_include_directories(lidarwx PRIVATE ${CLI11_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/lidarwx)
 target_link_libraries(lidarwx PRIVATE lidarwx_sim lidarwx_linux lidarwx_linux_io lidarwx_device)
 if(TARGET lidarwx_train)
-  target_sources(lidarwx PRIVATE lidarwx/cmd_train.cpp lidarwx/cmd_eval.cpp)
+  target_sources(lidarwx PRIVATE lidarwx/cmd_train.cpp lidarwx/cmd_eval.cpp
+                                 lidarwx/coverage_table.cpp)
   target_link_libraries(lidarwx PRIVATE lidarwx_train)
   target_compile_definitions(lidarwx PRIVATE LIDARWX_HAVE_TRAINER=1)
 endif()

@@ -1,8 +1,8 @@
-// The two CAN messages of lidarwx: the E2E-protected weather status and a multiplexed
-// diagnostics message. Layout, units and value tables are the consumer contract in
+// The three CAN messages of lidarwx: the E2E-protected weather status, the intervals of its
+// quantities and a multiplexed diagnostics message. Layout, units and value tables are the consumer contract in
 // docs/can.md and docs/lidarwx.dbc; this file is their only implementation.
 //
-// Both are classic 8-byte frames, Intel (little-endian) bit numbering: signal bit b is bit
+// All are classic 8-byte frames, Intel (little-endian) bit numbering: signal bit b is bit
 // (b % 8) of byte (b / 8). Both carry AUTOSAR E2E Profile 1 (e2e_profile1.hpp) in the
 // default layout: CRC in byte 0, alive counter in bits 8..11, bits 12..15 reserved (they
 // carry the Data ID nibble only in nibble mode), each message with its own Data ID.
@@ -18,6 +18,16 @@
 //   bit  60      WeatherValid              1 when the state is VALID or DEGRADED_INPUT
 // "Not available" whenever the weather is not valid (and MOR / rain rate also outside fog /
 // rain or without their regression head).
+//
+// Quantities message (default 0x5A2, sent with every status message):
+//   bits  0..7   CRC
+//   bits  8..11  AliveCounter              0..14
+//   bits 16..27  MorLow                    1 m/bit, 0..4094 (saturated); 4095 not available
+//   bits 28..39  MorHigh                   as MorLow
+//   bits 40..51  RainRateLow               0.1 mm/h per bit, 0..4094; 4095 not available
+//   bits 52..63  RainRateHigh              as RainRateLow
+// The 10th..90th percentile interval of VisibilityMor and RainRate of the status message
+// sent with it; "not available" whenever the point value is, or the model has no intervals.
 //
 // Diagnostics message (default 0x5A1, one page per 100 ms, pages 0..5 in turn):
 //   bits 16..23 DiagPage (multiplexor); per page two 16-bit values at bits 24 and 40 and
@@ -40,9 +50,11 @@ namespace lidarwx {
 struct CanOutputConfig {
   std::uint32_t status_id = 0x5A0U;
   std::uint32_t diagnostics_id = 0x5A1U;
+  std::uint32_t quantities_id = 0x5A2U;
   bool extended_ids = false;            ///< 29-bit identifiers
   std::uint16_t status_data_id = 0x05A0U;
   std::uint16_t diagnostics_data_id = 0x05A1U;
+  std::uint16_t quantities_data_id = 0x05A2U;
   E2eDataIdMode data_id_mode = E2eDataIdMode::both;
   MonotonicUs status_cycle_us = 100000;       ///< > 0
   MonotonicUs diagnostics_cycle_us = 100000;  ///< one page per cycle; > 0
@@ -55,6 +67,7 @@ Status validate(const CanOutputConfig& config);
 /// The E2E layout of each message (CRC byte 0, counter bits 8..11, 8 bytes).
 E2eProfile1Config status_e2e_config(const CanOutputConfig& config);
 E2eProfile1Config diagnostics_e2e_config(const CanOutputConfig& config);
+E2eProfile1Config quantities_e2e_config(const CanOutputConfig& config);
 
 inline constexpr std::uint8_t kCanClassNotAvailable = 15;
 inline constexpr std::uint8_t kCanConfidenceNotAvailable = 255;
@@ -77,6 +90,22 @@ struct StatusSignals {
 
 /// The raw values that represent a status (crc and alive_counter left 0).
 StatusSignals status_signals(const WeatherStatus& status);
+
+inline constexpr std::uint16_t kCanIntervalNotAvailable = 4095;
+inline constexpr std::uint16_t kCanIntervalMax = 4094;
+
+/// Raw signal values of the quantities message (units in the header comment).
+struct QuantitySignals {
+  std::uint8_t crc = 0;
+  std::uint8_t alive_counter = 0;
+  std::uint16_t mor_low_m = kCanIntervalNotAvailable;
+  std::uint16_t mor_high_m = kCanIntervalNotAvailable;
+  std::uint16_t rain_low_0p1_mm_h = kCanIntervalNotAvailable;
+  std::uint16_t rain_high_0p1_mm_h = kCanIntervalNotAvailable;
+};
+
+/// The raw values that represent a status's intervals (crc and alive_counter left 0).
+QuantitySignals quantity_signals(const WeatherStatus& status);
 
 /// Pages of the diagnostics message: which counters each carries (16, 16, 8 bits).
 enum class DiagPage : std::uint8_t {
@@ -123,6 +152,9 @@ class CanMessageEncoder {
   /// invalid_argument (out untouched) for an invalid config or a null pointer.
   Status encode_status(const CanOutputConfig& config, const WeatherStatus& status,
                        CanFrame* out);
+  /// The intervals of the status, with their own alive counter.
+  Status encode_quantities(const CanOutputConfig& config, const WeatherStatus& status,
+                           CanFrame* out);
   /// The next page in turn.
   Status encode_diagnostics(const CanOutputConfig& config, const DiagnosticCounters& counters,
                             CanFrame* out);
@@ -134,6 +166,7 @@ class CanMessageEncoder {
  private:
   E2eProfile1Sender status_sender_{};
   E2eProfile1Sender diagnostics_sender_{};
+  E2eProfile1Sender quantities_sender_{};
   std::uint8_t next_page_ = 0;
 };
 
@@ -141,6 +174,10 @@ class CanMessageEncoder {
 /// the length is not the configured status message. Does not check E2E: use
 /// E2eProfile1Receiver with status_e2e_config() on frame.data first.
 bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusSignals* out);
+
+/// Raw signals of a quantities frame; as unpack_status (no E2E check).
+bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config,
+                       QuantitySignals* out);
 
 /// The page of a diagnostics frame and its three values written into the matching fields
 /// of *out (low bits only; loss_permille as sent x 5). Other fields are left as they were.

@@ -12,16 +12,16 @@
 //      the StatusTracker takes complete frames (and whole revolutions within its loss
 //      bound) as evidence, the others as bad input;
 //   3. updates the tracker at `now` (sensor time-out, state);
-//   4. when a status slot is due, encodes the status frame; when a diagnostics slot is
+//   4. when a status slot is due, encodes the status frame and the quantities frame (the
+//      intervals of that status); when a diagnostics slot is
 //      due, the next diagnostics page. Slots lie on an absolute grid started at the first
 //      step: next_due += cycle, so the schedule does not drift with the step jitter; slots
 //      lost because step() came late by more than a cycle are skipped and counted;
-//   5. hands pending frames to the CanSink, status first. busy: the frame stays pending
-//      and is tried again next step (the diagnostics frame waits while the status frame is
-//      busy); failed: dropped and counted. A pending frame still unsent when its next slot
+//   5. hands pending frames to the CanSink: status, quantities, diagnostics. busy: the
+//      frame stays pending and is tried again next step (the frames after it wait); failed: dropped and counted. A pending frame still unsent when its next slot
 //      comes is replaced by the fresh one (counted as superseded; the receiver sees the
 //      alive counter skip one value).
-// Work per step: O(max_datagrams_per_step * 384) returns plus at most two sends.
+// Work per step: O(max_datagrams_per_step * 384) returns plus at most three sends.
 //
 // Model: the task keeps a pointer (the model lives in flash or in a static the caller
 // owns and must outlive the task). No model, a model whose identity does not fit the
@@ -91,7 +91,7 @@ struct StepReport {
   std::uint16_t datagrams = 0;          ///< polled from the source
   std::uint16_t frames_completed = 0;
   std::uint16_t frames_classified = 0;
-  std::uint8_t frames_sent = 0;         ///< status and diagnostics frames queued by the sink
+  std::uint8_t frames_sent = 0;         ///< status, quantities and diagnostics frames queued
   std::uint8_t send_busy = 0;           ///< sink busy: frame kept for the next step
   std::uint8_t send_failed = 0;         ///< sink failed: frame dropped
   bool datagram_budget_exhausted = false;  ///< stopped at max_datagrams_per_step
@@ -105,6 +105,7 @@ struct TaskCounters {
   std::uint32_t frames_classified = 0;
   std::uint32_t status_frames_sent = 0;
   std::uint32_t diagnostics_frames_sent = 0;
+  std::uint32_t quantities_frames_sent = 0;
   std::uint32_t send_busy = 0;           ///< each busy answer; the frame is retried
   std::uint32_t send_failed = 0;
   std::uint32_t frames_superseded = 0;   ///< pending frames replaced before being sent
@@ -176,7 +177,9 @@ class CyclicTask {
   MonotonicUs next_diagnostics_due_ = 0;
   bool status_pending_ = false;
   bool diagnostics_pending_ = false;
+  bool quantities_pending_ = false;
   CanFrame pending_status_{};
+  CanFrame pending_quantities_{};
   CanFrame pending_diagnostics_{};
 
   std::uint32_t last_roi_points_ = 0;

@@ -38,6 +38,10 @@
 //  * Regression heads use the same Q32.32 accumulator:
 //      log2(MOR / 1 m) -> clamped to [0, 20] -> mor_m = round(2^y) (1 m ... 1048576 m),
 //      rain rate in mm/h -> rain_rate_q8 = round(y * 256) clamped to [0, 65535].
+//  * Intervals (10th..90th percentile, RegressionIntervals): the head's output y before the
+//    clamp plus a low and a high offset in the head's format (log2 m in Q15.16 for MOR,
+//    mm/h in Q15.16 for rain), then clamped and converted exactly as the point value; the
+//    offsets satisfy low <= 0 <= high, so low <= point <= high always.
 #pragma once
 
 #include <array>
@@ -83,6 +87,18 @@ struct LinearHead {
 /// Bits of LinearWeatherModel::regression_heads.
 inline constexpr std::uint8_t kHeadLog2Mor = 1U << 0;
 inline constexpr std::uint8_t kHeadRainRate = 1U << 1;
+/// The model carries RegressionIntervals for its heads (requires both heads).
+inline constexpr std::uint8_t kHeadIntervals = 1U << 2;
+
+/// Offsets from the point prediction to the 10th and 90th percentiles of the truth,
+/// estimated on the host from out-of-fold residuals (docs/model-card.md, "Intervals").
+/// All Q15.16 in the head's own units; low <= 0 <= high (tables_in_range()).
+struct RegressionIntervals {
+  std::int32_t log2_mor_low_q16 = 0;   ///< log2(MOR / 1 m) offset of the 10th percentile
+  std::int32_t log2_mor_high_q16 = 0;  ///< ... of the 90th percentile
+  std::int32_t rain_low_q16 = 0;       ///< mm/h offset of the 10th percentile
+  std::int32_t rain_high_q16 = 0;      ///< ... of the 90th percentile
+};
 
 /// Constant tables of a model. A literal aggregate: firmware may write
 /// `constexpr LinearWeatherModel kModel = {...};` and keep it in flash.
@@ -90,9 +106,10 @@ struct LinearWeatherModel {
   std::array<FeatureScaling, kFeatureCount> scaling{};
   std::array<LinearHead, kClassCount> classes{};            ///< indexed by WeatherClass
   std::array<std::int32_t, kClassCount> calibration_q16{};  ///< log2(e) / T_c, Q15.16
-  std::uint8_t regression_heads = 0;                        ///< kHeadLog2Mor | kHeadRainRate
+  std::uint8_t regression_heads = 0;  ///< kHeadLog2Mor | kHeadRainRate | kHeadIntervals
   LinearHead log2_mor{};   ///< log2(MOR / 1 m), evaluated when the class is fog
   LinearHead rain_rate{};  ///< mm/h, evaluated when the class is rain
+  RegressionIntervals intervals{};  ///< used when regression_heads has kHeadIntervals
 };
 
 /// True when every exponent, shift and head flag lies in its documented range.
@@ -123,6 +140,11 @@ struct WeatherDecision {
   std::array<std::uint16_t, kClassCount> probability_q16{};
   std::int32_t mor_m = 0;          ///< meteorological optical range; 0 unless fog + head
   std::uint16_t rain_rate_q8 = 0;  ///< mm/h in Q8.8; 0 unless rain + head
+  /// 10th..90th percentile interval, same units; 0 unless the value and kHeadIntervals.
+  std::int32_t mor_low_m = 0;
+  std::int32_t mor_high_m = 0;
+  std::uint16_t rain_low_q8 = 0;
+  std::uint16_t rain_high_q8 = 0;
   std::uint8_t saturated_features = 0;  ///< z values that hit +-128.0
 };
 
@@ -151,11 +173,14 @@ struct ModelIdentity {
   std::uint16_t feature_version = kFeatureDefinitionVersion;
 };
 
-/// 1: 16 features (652 bytes); 2: kFeatureCount features.
-inline constexpr std::uint16_t kModelFormatVersion = 2;
-/// Header 12 + ROI 28 + scaling 16 per feature + 5 heads of (features + 1) int32 +
-/// calibration 12 + CRC 4 bytes: 1300 bytes for 34 features.
-inline constexpr std::size_t kModelFileSize = 76 + 36 * kFeatureCount;
+/// 1: 16 features (652 bytes); 2: kFeatureCount features; 3: + the interval block.
+inline constexpr std::uint16_t kModelFormatVersion = 3;
+/// Header 12 + ROI 28 + scaling 16 per feature + 5 heads of (features + 1) int32.
+inline constexpr std::size_t kModelHeadsEnd = 60 + 36 * kFeatureCount;
+/// RegressionIntervals: four int32, right after the rain-rate head.
+inline constexpr std::size_t kModelIntervalBlockSize = 16;
+/// Header, heads, calibration 12, interval block, CRC 4 bytes: 1316 bytes for 34 features.
+inline constexpr std::size_t kModelFileSize = kModelHeadsEnd + 12 + kModelIntervalBlockSize + 4;
 
 enum class ModelCheck : std::uint8_t {
   ok = 0,

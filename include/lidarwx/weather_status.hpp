@@ -50,7 +50,8 @@
 // (restarted at every class change). MOR (fog) and rain rate (rain) are smoothed over the
 // frames classified as that class with a regression head, restarted when the reported
 // class changes to it, and reported only while it is the reported class, the status is
-// valid and the model has the head.
+// valid and the model has the head. Their 10th..90th percentile intervals are smoothed the
+// same way and reported with them when the model has kHeadIntervals.
 //
 // No heap, no floating point, no clock: times are the caller's MonotonicUs. O(window) per
 // frame, O(1) per packet and per update().
@@ -106,6 +107,14 @@ struct WeatherStatus {
   std::int32_t mor_m = 0;                  ///< smoothed MOR; 0 when not available
   bool rain_rate_available = false;        ///< valid, rain, and the model has a rain head
   std::uint16_t rain_rate_q8 = 0;          ///< smoothed mm/h in Q8.8; 0 when not available
+  /// 10th..90th percentile intervals: available with their point value when the model has
+  /// kHeadIntervals; smoothed like it (low <= point <= high); 0 when not available.
+  bool mor_interval_available = false;
+  std::int32_t mor_low_m = 0;
+  std::int32_t mor_high_m = 0;
+  bool rain_interval_available = false;
+  std::uint16_t rain_low_q8 = 0;
+  std::uint16_t rain_high_q8 = 0;
   std::uint16_t loss_permille = 0;         ///< packet loss over the quality window
   std::uint8_t incomplete_in_window = 0;   ///< incomplete frames in the quality window
   std::uint32_t evidence_frames = 0;       ///< classified frames of evidence, saturating
@@ -154,6 +163,10 @@ class StatusTracker {
   ExponentialSmoother confidence_{};
   ExponentialSmoother mor_{};
   ExponentialSmoother rain_rate_{};
+  ExponentialSmoother mor_low_{};
+  ExponentialSmoother mor_high_{};
+  ExponentialSmoother rain_low_{};
+  ExponentialSmoother rain_high_{};
   std::array<WindowEntry, kMaxQualityWindowFrames> window_{};
   std::uint8_t window_next_ = 0;
   std::uint8_t window_used_ = 0;

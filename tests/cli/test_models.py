@@ -25,7 +25,8 @@ def check(name, condition, detail=""):
 
 
 COLUMNS = ["frame", "start_time", "complete", "class", "confidence", "p_clear", "p_rain",
-           "p_fog", "score_clear", "score_rain", "score_fog", "mor_m", "rain_mm_h"]
+           "p_fog", "score_clear", "score_rain", "score_fog", "mor_m", "rain_mm_h",
+           "mor_low_m", "mor_high_m", "rain_low_mm_h", "rain_high_mm_h"]
 einride = os.path.join(DATA, "einride_strongest_400pkts.bin")
 dual_model = os.path.join(ROOT, "models", "vlp16_dual.lwxm")
 strongest_model = os.path.join(ROOT, "models", "vlp16_strongest.lwxm")
@@ -61,6 +62,11 @@ with tempfile.TemporaryDirectory() as tmp:
     check("dense fog on a real recording: complete frames called fog",
           fog_rows and all(r["class"] == "fog" for r in fog_rows), [r["class"] for r in fog_rows])
     check("fog frames carry a MOR estimate", all(r["mor_m"] != "" for r in fog_rows if r["class"] == "fog"))
+    called_fog = [r for r in fog_rows if r["class"] == "fog"]
+    check("fog frames carry a MOR interval around the point value",
+          called_fog and all(int(r["mor_low_m"]) <= int(r["mor_m"]) <= int(r["mor_high_m"])
+                             and int(r["mor_low_m"]) < int(r["mor_high_m"]) for r in called_fog),
+          [(r["mor_low_m"], r["mor_m"], r["mor_high_m"]) for r in called_fog[:3]])
     explicit = run("classify", fog, "--model", dual_model)
     check("--model with the shipped file gives the same rows", explicit.stdout == out.stdout)
 

@@ -45,7 +45,8 @@ Command add_classify_command(CLI::App& app) {
     const LinearWeatherModel* model = nullptr;
     bool failed = false;
     std::printf("frame,start_time,complete,class,confidence,p_clear,p_rain,p_fog,"
-                "score_clear,score_rain,score_fog,mor_m,rain_mm_h\n");
+                "score_clear,score_rain,score_fog,mor_m,rain_mm_h,mor_low_m,mor_high_m,rain_low_mm_h,"
+                "rain_high_mm_h\n");
     RunCallbacks callbacks;
     callbacks.on_frame = [&](const FrameResult& r) {
       if (failed) {
@@ -94,6 +95,15 @@ Command add_classify_command(CLI::App& app) {
       std::printf(",");
       if (d.cls == WeatherClass::rain && (model->regression_heads & kHeadRainRate) != 0) {
         std::printf("%.2f", d.rain_rate_q8 / 256.0);
+      }
+      // The 10th..90th percentile interval next to the point value (empty without one).
+      const bool intervals = (model->regression_heads & kHeadIntervals) != 0;
+      if (intervals && d.cls == WeatherClass::fog && d.mor_m > 0) {
+        std::printf(",%" PRId32 ",%" PRId32 ",,", d.mor_low_m, d.mor_high_m);
+      } else if (intervals && d.cls == WeatherClass::rain) {
+        std::printf(",,,%.2f,%.2f", d.rain_low_q8 / 256.0, d.rain_high_q8 / 256.0);
+      } else {
+        std::printf(",,,,");
       }
       std::printf("\n");
     };

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "coverage_table.hpp"
 #include "lidarwx/train/training.hpp"
 
 namespace lidarwx::cli {
@@ -139,6 +140,10 @@ Command add_eval_command(CLI::App& app) {
     for (const auto& [rate, mae] : r.rain_mae) {
       std::printf("rain %4g mm/h: mean absolute error of the rain-rate estimate %6.1f mm/h\n",
                   rate, mae);
+    }
+    if ((model.regression_heads & kHeadIntervals) != 0) {
+      print_coverage_table("fog MOR (frames called fog)", "m", r.mor_coverage);
+      print_coverage_table("rain rate (frames called rain)", "mm/h", r.rain_coverage);
     }
     print_errors_by_group(r);
     const train::KnnClassifier knn(training, a->k);

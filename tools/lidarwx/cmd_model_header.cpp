@@ -62,7 +62,11 @@ std::string model_header_text(const LinearWeatherModel& m, const ModelIdentity& 
   head(o, m.log2_mor, "    ");
   o << ",  // log2(MOR / 1 m)\n";
   head(o, m.rain_rate, "    ");
-  o << "};  // rain rate, mm/h\n\n}  // namespace lidarwx::models\n";
+  o << ",  // rain rate, mm/h\n    {" << m.intervals.log2_mor_low_q16 << ", "
+    << m.intervals.log2_mor_high_q16 << ", " << m.intervals.rain_low_q16 << ", "
+    << m.intervals.rain_high_q16
+    << "}};  // intervals: log2(MOR) low, high; rain low, high (Q15.16)\n\n"
+    << "}  // namespace lidarwx::models\n";
   return o.str();
 }
 

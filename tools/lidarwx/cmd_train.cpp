@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "coverage_table.hpp"
 #include "lidarwx/train/training.hpp"
 
 namespace lidarwx::cli {
@@ -76,6 +77,13 @@ Command add_train_command(CLI::App& app) {
                 result.float_model.temperature);
     std::printf("regression heads (log2 MOR in fog, rain rate in rain): %s\n",
                 result.float_model.has_regression ? "fitted" : "not fitted (too few frames)");
+    if (result.float_model.has_intervals) {
+      std::printf("interval offsets: log2(MOR) %+.3f .. %+.3f, rain rate %+.2f .. %+.2f mm/h\n",
+                  result.float_model.log2_mor_low, result.float_model.log2_mor_high,
+                  result.float_model.rain_low, result.float_model.rain_high);
+      print_coverage_table("fog MOR, leave-one-source-out", "m", result.mor_coverage);
+      print_coverage_table("rain rate, leave-one-source-out", "mm/h", result.rain_coverage);
+    }
     std::printf("clipped values in the fixed-point conversion: %u\n", result.clipped);
     const train::EvalResult check = train::evaluate(result.device, frames, &result.float_model);
     std::printf("training frames: fixed-point vs double decision agreement %zu/%zu, "

@@ -61,6 +61,13 @@ LinearWeatherModel to_device(const FloatModel& model, std::uint32_t* clipped) {
     head(model.log2_mor, &device.log2_mor);
     head(model.rain_rate, &device.rain_rate);
     device.regression_heads = kHeadLog2Mor | kHeadRainRate;
+    if (model.has_intervals) {  // low <= 0 <= high survives the rounding (half away from 0)
+      device.intervals.log2_mor_low_q16 = quantize_weight(model.log2_mor_low, 16, clipped);
+      device.intervals.log2_mor_high_q16 = quantize_weight(model.log2_mor_high, 16, clipped);
+      device.intervals.rain_low_q16 = quantize_weight(model.rain_low, 16, clipped);
+      device.intervals.rain_high_q16 = quantize_weight(model.rain_high, 16, clipped);
+      device.regression_heads = static_cast<std::uint8_t>(device.regression_heads | kHeadIntervals);
+    }
   }
   return device;
 }
@@ -90,7 +97,13 @@ FloatModel to_float(const LinearWeatherModel& device) {
   };
   head(device.log2_mor, &model.log2_mor);
   head(device.rain_rate, &model.rain_rate);
-  model.has_regression = device.regression_heads == (kHeadLog2Mor | kHeadRainRate);
+  model.has_regression = (device.regression_heads & (kHeadLog2Mor | kHeadRainRate)) ==
+                         (kHeadLog2Mor | kHeadRainRate);
+  model.has_intervals = (device.regression_heads & kHeadIntervals) != 0;
+  model.log2_mor_low = std::ldexp(static_cast<double>(device.intervals.log2_mor_low_q16), -16);
+  model.log2_mor_high = std::ldexp(static_cast<double>(device.intervals.log2_mor_high_q16), -16);
+  model.rain_low = std::ldexp(static_cast<double>(device.intervals.rain_low_q16), -16);
+  model.rain_high = std::ldexp(static_cast<double>(device.intervals.rain_high_q16), -16);
   return model;
 }
 
@@ -150,6 +163,9 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
   std::map<double, std::pair<double, std::size_t>> mor_error;   // level -> (sum, n)
   std::map<double, std::pair<double, std::size_t>> rain_error;
   std::map<std::string, EvalResult::GroupResult> groups;
+  std::vector<IntervalSample> mor_intervals;
+  std::vector<IntervalSample> rain_intervals;
+  const bool has_intervals = (model.regression_heads & kHeadIntervals) != 0;
   for (const Frame& frame : frames) {
     QuantizedFeatures q;
     if (quantize_features(frame.features, model, &q, &result.clipped) != Status::ok) {
@@ -167,11 +183,23 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
       auto& e = mor_error[frame.mor_m];
       e.first += std::fabs(static_cast<double>(decision.mor_m) - frame.mor_m);
       ++e.second;
+      if (has_intervals) {
+        mor_intervals.push_back(IntervalSample{frame.mor_m, frame.mor_m,
+                                               static_cast<double>(decision.mor_low_m),
+                                               static_cast<double>(decision.mor_high_m),
+                                               static_cast<double>(decision.mor_m)});
+      }
     }
     if (frame.cls == WeatherClass::rain && decision.cls == WeatherClass::rain) {
       auto& e = rain_error[frame.rain_mm_h];
       e.first += std::fabs(static_cast<double>(decision.rain_rate_q8) / 256.0 - frame.rain_mm_h);
       ++e.second;
+      if (has_intervals) {
+        rain_intervals.push_back(IntervalSample{frame.rain_mm_h, frame.rain_mm_h,
+                                                decision.rain_low_q8 / 256.0,
+                                                decision.rain_high_q8 / 256.0,
+                                                decision.rain_rate_q8 / 256.0});
+      }
     }
     if (reference != nullptr) {
       result.agreement += predict(*reference, frame.features) == decision.cls ? 1U : 0U;
@@ -184,6 +212,8 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
     }
   }
   result.ece = expected_calibration_error(confidence, correct);
+  result.mor_coverage = coverage_of(mor_intervals);
+  result.rain_coverage = coverage_of(rain_intervals);
   for (const auto& [level, e] : mor_error) {
     result.mor_mae.emplace_back(level, e.first / static_cast<double>(e.second));
   }

@@ -270,6 +270,7 @@ TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier,
   result.float_model = fit_family(result.classifier, frames, result.cost, result.features);
   result.float_model.temperature = fit_temperature(oof_margins[chosen], oof_truth[chosen]);
   fit_regression(frames, &result.float_model);
+  fit_intervals(frames, &result.float_model, &result.mor_coverage, &result.rain_coverage);
   result.device = to_device(result.float_model, &result.clipped);
   return result;
 }

@@ -49,6 +49,13 @@ struct FloatModel {
   std::array<double, kFeatureCount + 1> log2_mor{};
   std::array<double, kFeatureCount + 1> rain_rate{};
   bool has_regression = false;
+  /// Offsets from the point prediction to the 10th / 90th percentile (head units: log2 m,
+  /// mm/h), low <= 0 <= high; zero when not fitted.
+  double log2_mor_low = 0.0;
+  double log2_mor_high = 0.0;
+  double rain_low = 0.0;
+  double rain_high = 0.0;
+  bool has_intervals = false;
 };
 
 /// The features the class scores may use (the others get weight 0; the standardisation and
@@ -122,6 +129,78 @@ double fit_temperature(const std::vector<std::array<double, kClassCount>>& margi
 /// frames, on the model's standardised features (model->has_regression set when both fit).
 void fit_regression(const std::vector<Frame>& frames, FloatModel* model);
 
+// ---- intervals of the regression heads (interval.cpp) --------------------------------------
+
+inline constexpr double kIntervalLowQuantile = 0.1;
+inline constexpr double kIntervalHighQuantile = 0.9;
+
+/// The p-quantile of values (linear interpolation between order statistics, as numpy's
+/// default); 0 for an empty vector.
+double quantile(std::vector<double> values, double p);
+
+struct IntervalOffsets {
+  double low = 0.0;   ///< min(kIntervalLowQuantile quantile of the residuals, 0)
+  double high = 0.0;  ///< max(kIntervalHighQuantile quantile, 0)
+};
+/// Conformal offsets from residuals truth - predicted. Clamped so the point value is
+/// always inside its interval.
+IntervalOffsets interval_offsets(const std::vector<double>& residuals);
+
+/// One held-out frame of a regression head: predicted by the head refitted without its source.
+struct HeldOutEstimate {
+  std::string source;
+  double level = 0.0;      ///< the condition level of the frame (MOR m or rain mm/h)
+  double truth = 0.0;      ///< in head units (log2 m or mm/h)
+  double predicted = 0.0;  ///< same units
+};
+
+enum class HeadUnits : std::uint8_t { log2, linear };
+
+/// Leave-one-source-out estimates of the log2(MOR) head (fog frames) and of the rain-rate
+/// head (rain frames) on `model`'s standardisation. Sources with too few frames to refit
+/// without them (fewer than kFeatureCount + 1 left) are left out.
+std::vector<HeldOutEstimate> held_out_log2_mor(const std::vector<Frame>& frames,
+                                               const FloatModel& model);
+std::vector<HeldOutEstimate> held_out_rain_rate(const std::vector<Frame>& frames,
+                                                const FloatModel& model);
+
+/// Coverage of one condition level (or of all frames) and the median factor error of the
+/// point value: max(t, p) / min(t, p) in linear units (rain clamped to >= kMinRainForFactor).
+struct CoverageRow {
+  double level = 0.0;  ///< MOR m or rain mm/h; 0 for the total
+  std::size_t frames = 0;
+  std::size_t covered = 0;  ///< truth within [predicted + low, predicted + high]
+  double median_factor_error = 0.0;
+  double coverage() const { return frames == 0 ? 0.0 : double(covered) / double(frames); }
+};
+inline constexpr double kMinRainForFactor = 0.1;  ///< mm/h
+struct CoverageReport {
+  CoverageRow total;
+  std::vector<CoverageRow> levels;  ///< ascending level
+};
+/// Point and interval in linear units (m or mm/h) from head units.
+double to_linear(HeadUnits units, double head_value);
+/// Factor error max(t, p) / min(t, p) of linear values (both clamped to >= kMinRainForFactor).
+double factor_error(double truth_linear, double predicted_linear);
+/// Cross-conformal coverage: each source's held-out frames are judged with the offsets
+/// fitted on the residuals of all the other sources, so no frame sees its own source.
+CoverageReport cross_conformal_coverage(const std::vector<HeldOutEstimate>& estimates,
+                                        HeadUnits units);
+/// Coverage of given (truth, low, high, point) in linear units grouped by level.
+struct IntervalSample {
+  double level = 0.0;
+  double truth = 0.0;
+  double low = 0.0;
+  double high = 0.0;
+  double point = 0.0;
+};
+CoverageReport coverage_of(const std::vector<IntervalSample>& samples);
+
+/// Interval offsets of both heads from all held-out residuals (model->has_intervals set
+/// when both heads have estimates), and the cross-conformal reports of both.
+void fit_intervals(const std::vector<Frame>& frames, FloatModel* model,
+                   CoverageReport* mor_report, CoverageReport* rain_report);
+
 /// Expected calibration error: |accuracy - confidence| weighted over `bins` equal-width
 /// confidence bins.
 double expected_calibration_error(const std::vector<double>& confidence,
@@ -167,6 +246,8 @@ struct TrainResult {
   FloatModel float_model;
   LinearWeatherModel device{};
   std::uint32_t clipped = 0;  ///< values saturated by quantize_weight in the conversion
+  CoverageReport mor_coverage;   ///< leave-one-source-out, cross-conformal (fit_intervals)
+  CoverageReport rain_coverage;
 };
 
 /// Grouped CV over kCostGrid and `sets` (kFeatureSets when empty), then the final model on
@@ -195,6 +276,9 @@ struct EvalResult {
   /// called rain). key = the simulated MOR or rate.
   std::vector<std::pair<double, double>> mor_mae;   ///< (MOR, MAE m), ascending
   std::vector<std::pair<double, double>> rain_mae;  ///< (rate, MAE mm/h), ascending
+  /// Device intervals on the frames called right (model with kHeadIntervals only).
+  CoverageReport mor_coverage;
+  CoverageReport rain_coverage;
   std::int64_t max_score_error_q32 = 0;  ///< |device margin - double margin| max, Q32.32
   std::size_t agreement = 0;   ///< frames where the float reference decides the same
   std::size_t frames = 0;
