@@ -1,4 +1,4 @@
-// Status and diagnostics CAN messages: exact bytes of a hand-computed frame, pack/unpack
+// Status, quantities and diagnostics CAN messages: exact bytes of a hand-computed frame, pack/unpack
 // round trips, the alive counter 0..14 with wrap, and the "not available" rules.
 #include <gtest/gtest.h>
 
@@ -103,6 +103,69 @@ TEST(CanMessages, DegradedInputBeforeAnyClassSendsNotAvailable) {
   EXPECT_EQ(sig.confidence_half_percent, kCanConfidenceNotAvailable);
   EXPECT_EQ(sig.mor_m, kCanMorNotAvailable);
   EXPECT_EQ(sig.rain_rate_0p1_mm_h, kCanRainRateNotAvailable);
+}
+
+TEST(CanMessages, QuantitiesFrameBytesAsDocumented) {
+  const CanOutputConfig config;
+  CanMessageEncoder enc;
+  WeatherStatus s = fog_status();
+  s.mor_interval_available = true;
+  s.mor_low_m = 51;    // 0x033
+  s.mor_high_m = 140;  // 0x08C
+  CanFrame f;
+  ASSERT_EQ(enc.encode_quantities(config, s, &f), Status::ok);
+  EXPECT_EQ(f.id, 0x5A2U);
+  EXPECT_EQ(f.dlc, 8);
+  // counter 0 | MorLow 0x033 at bit 16 | MorHigh 0x08C at 28 | rain low, high n/a 0xFFF.
+  const std::array<std::uint8_t, 7> expected_tail = {0x00, 0x33, 0xC0, 0x08, 0xFF, 0xFF, 0xFF};
+  for (std::size_t i = 1; i < 8; ++i) EXPECT_EQ(f.data[i], expected_tail[i - 1]) << "byte " << i;
+  EXPECT_EQ(f.data[0], reference_p1_crc(0x05A2, f.data));
+}
+
+TEST(CanMessages, QuantitiesRoundTripAvailabilityAndOwnCounter) {
+  const CanOutputConfig config;
+  CanMessageEncoder enc;
+  E2eProfile1Receiver rx;
+  for (int i = 0; i < 40; ++i) {
+    WeatherStatus s = fog_status();
+    s.weather = static_cast<WeatherClass>(i % 3);
+    s.valid = i % 7 != 3;
+    s.mor_available = s.weather == WeatherClass::fog;
+    s.mor_interval_available = s.mor_available && i % 5 != 0;
+    s.mor_low_m = i * 50;
+    s.mor_high_m = i * 150;  // saturates at 4094 from i = 28
+    s.rain_rate_available = s.weather == WeatherClass::rain;
+    s.rain_interval_available = s.rain_rate_available && i % 5 != 1;
+    s.rain_low_q8 = static_cast<std::uint16_t>(i * 128);        // i / 2 mm/h
+    s.rain_high_q8 = static_cast<std::uint16_t>(i * 256 + 128);  // i + 0.5 mm/h
+    CanFrame status_frame;
+    ASSERT_EQ(enc.encode_status(config, s, &status_frame), Status::ok);  // its own counter
+    CanFrame f;
+    ASSERT_EQ(enc.encode_quantities(config, s, &f), Status::ok);
+    EXPECT_EQ(rx.check(quantities_e2e_config(config), f.data.data(), f.dlc),
+              i == 0 ? E2eCheckStatus::initial : E2eCheckStatus::ok) << i;
+    QuantitySignals q;
+    ASSERT_TRUE(unpack_quantities(f, config, &q));
+    EXPECT_EQ(q.alive_counter, i % 15);
+    const bool mor = s.valid && s.mor_interval_available;
+    const bool rain = s.valid && s.rain_interval_available;
+    EXPECT_EQ(q.mor_low_m, mor ? i * 50 : 4095) << i;
+    EXPECT_EQ(q.mor_high_m, mor ? std::min(i * 150, 4094) : 4095) << i;
+    EXPECT_EQ(q.rain_low_0p1_mm_h, rain ? i * 5 : 4095) << i;
+    EXPECT_EQ(q.rain_high_0p1_mm_h, rain ? i * 10 + 5 : 4095) << i;
+  }
+  CanFrame f;
+  ASSERT_EQ(enc.encode_quantities(config, fog_status(), &f), Status::ok);
+  QuantitySignals q;
+  EXPECT_FALSE(unpack_status(f, config, nullptr));
+  f.id = config.status_id;
+  EXPECT_FALSE(unpack_quantities(f, config, &q));  // another message
+  CanOutputConfig clash;
+  clash.quantities_id = clash.diagnostics_id;
+  EXPECT_EQ(validate(clash), Status::invalid_argument);
+  clash = {};
+  clash.quantities_data_id = clash.status_data_id;
+  EXPECT_EQ(validate(clash), Status::invalid_argument);
 }
 
 TEST(CanMessages, DiagnosticsPagesRotateAndRoundTrip) {

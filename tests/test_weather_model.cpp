@@ -421,6 +421,90 @@ TEST(WeatherModel, RegressionHeads) {
   EXPECT_EQ(classify(q, m).rain_rate_q8, 0U);
 }
 
+// The interval bounds agree with a double-precision evaluation of point + offset, pass
+// through the same clamps, and hold low <= point <= high.
+TEST(WeatherModel, IntervalsAgreeWithDoubleReference) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> weight(-0.5, 0.5);
+  std::uniform_real_distribution<double> low(-2.0, 0.0);
+  std::uniform_real_distribution<double> high(0.0, 2.0);
+  std::uniform_real_distribution<double> rain_off(-30.0, 30.0);
+  int fog_seen = 0;
+  int rain_seen = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    LinearWeatherModel m = quantize(make_double_model(static_cast<std::uint32_t>(trial % 50)));
+    m.regression_heads = kHeadLog2Mor | kHeadRainRate | kHeadIntervals;
+    for (std::size_t f = 0; f < kFeatureCount; ++f) {
+      m.log2_mor.weight_q16[f] = quantize_weight(weight(rng), kWeightFracBits, nullptr);
+      m.rain_rate.weight_q16[f] = quantize_weight(8.0 * weight(rng), kWeightFracBits, nullptr);
+    }
+    m.log2_mor.bias_q16 = quantize_weight(std::log2(60.0), kWeightFracBits, nullptr);
+    m.rain_rate.bias_q16 = quantize_weight(20.0, kWeightFracBits, nullptr);
+    const double rain_low = -std::fabs(rain_off(rng));
+    const double rain_high = std::fabs(rain_off(rng));
+    m.intervals = {quantize_weight(low(rng), 16, nullptr), quantize_weight(high(rng), 16, nullptr),
+                   quantize_weight(rain_low, 16, nullptr), quantize_weight(rain_high, 16, nullptr)};
+    ASSERT_TRUE(tables_in_range(m));
+    QuantizedFeatures q;
+    ASSERT_EQ(quantize_features(random_features(rng, 0.05), m, &q, nullptr), Status::ok);
+    const WeatherDecision d = classify(q, m);
+    // Double reference of each head on the device's own z (the z step is tested above).
+    std::array<std::int32_t, kFeatureCount> z{};
+    for (std::size_t f = 0; f < kFeatureCount; ++f) z[f] = standardize(q.x_q[f], m.scaling[f], nullptr);
+    auto head = [&](const LinearHead& h) {
+      double y = h.bias_q16 / 65536.0;
+      for (std::size_t f = 0; f < kFeatureCount; ++f) y += (h.weight_q16[f] / 65536.0) * (z[f] / 65536.0);
+      return y;
+    };
+    const double off_lo = m.intervals.log2_mor_low_q16 / 65536.0;
+    const double off_hi = m.intervals.log2_mor_high_q16 / 65536.0;
+    if (d.cls == WeatherClass::fog) {
+      ++fog_seen;
+      const double y = head(m.log2_mor);
+      auto metres = [](double v) { return std::exp2(std::clamp(v, 0.0, 20.0)); };
+      EXPECT_NEAR(d.mor_low_m, metres(y + off_lo), 1e-3 * metres(y + off_lo) + 0.51);
+      EXPECT_NEAR(d.mor_high_m, metres(y + off_hi), 1e-3 * metres(y + off_hi) + 0.51);
+      EXPECT_LE(d.mor_low_m, d.mor_m);
+      EXPECT_LE(d.mor_m, d.mor_high_m);
+      EXPECT_EQ(d.rain_low_q8, 0U);
+    } else if (d.cls == WeatherClass::rain) {
+      ++rain_seen;
+      const double y = head(m.rain_rate);
+      auto q8 = [](double v) { return std::clamp(v * 256.0, 0.0, 65535.0); };
+      EXPECT_NEAR(d.rain_low_q8, q8(y + m.intervals.rain_low_q16 / 65536.0), 1.0);
+      EXPECT_NEAR(d.rain_high_q8, q8(y + m.intervals.rain_high_q16 / 65536.0), 1.0);
+      EXPECT_LE(d.rain_low_q8, d.rain_rate_q8);
+      EXPECT_LE(d.rain_rate_q8, d.rain_high_q8);
+      EXPECT_EQ(d.mor_high_m, 0);
+    } else {
+      EXPECT_EQ(d.mor_low_m | d.mor_high_m, 0);
+      EXPECT_EQ(d.rain_low_q8 | d.rain_high_q8, 0U);
+    }
+  }
+  EXPECT_GT(fog_seen, 100);
+  EXPECT_GT(rain_seen, 100);
+}
+
+TEST(WeatherModel, IntervalsOnlyWithTheirFlag) {
+  LinearWeatherModel m{};
+  m.calibration_q16 = {94548, 94548, 94548};
+  m.classes[static_cast<std::size_t>(WeatherClass::fog)].bias_q16 = 1 << 16;
+  m.log2_mor.bias_q16 = quantize_weight(std::log2(50.0), kWeightFracBits, nullptr);
+  m.regression_heads = kHeadLog2Mor | kHeadRainRate;
+  const QuantizedFeatures q;
+  WeatherDecision d = classify(q, m);
+  EXPECT_NEAR(d.mor_m, 50, 1);
+  EXPECT_EQ(d.mor_low_m, 0);  // no interval block in use
+  m.intervals.log2_mor_low_q16 = -(1 << 16);  // a factor 2 below
+  m.intervals.log2_mor_high_q16 = 1 << 15;    // sqrt(2) above
+  m.regression_heads = kHeadLog2Mor | kHeadRainRate | kHeadIntervals;
+  d = classify(q, m);
+  EXPECT_NEAR(d.mor_low_m, 25, 1);
+  EXPECT_NEAR(d.mor_high_m, 71, 1);
+  m.intervals.log2_mor_high_q16 = 30 << 16;  // clamped like the point: 2^20 m at most
+  EXPECT_FALSE(tables_in_range(m));           // beyond the documented offset range
+}
+
 // ---- model file ---------------------------------------------------------------------------
 
 std::vector<std::uint8_t> serialize(const LinearWeatherModel& m, const ModelIdentity& id) {
@@ -448,6 +532,8 @@ LinearWeatherModel full_model() {
   }
   m.log2_mor.bias_q16 = 8 << 16;
   m.rain_rate.bias_q16 = 3 << 16;
+  m.regression_heads = kHeadLog2Mor | kHeadRainRate | kHeadIntervals;
+  m.intervals = {-40000, 50000, -(5 << 16), 7 << 16};
   return m;
 }
 
@@ -470,7 +556,13 @@ TEST(WeatherModelFile, RoundTrip) {
     EXPECT_EQ(a.score, b.score);
     EXPECT_EQ(a.mor_m, b.mor_m);
     EXPECT_EQ(a.rain_rate_q8, b.rain_rate_q8);
+    EXPECT_EQ(a.mor_low_m, b.mor_low_m);
+    EXPECT_EQ(a.mor_high_m, b.mor_high_m);
+    EXPECT_EQ(a.rain_low_q8, b.rain_low_q8);
+    EXPECT_EQ(a.rain_high_q8, b.rain_high_q8);
   }
+  EXPECT_EQ(back.intervals.log2_mor_low_q16, -40000);
+  EXPECT_EQ(back.intervals.rain_high_q16, 7 << 16);
 }
 
 // The stored identity is read back field by field, and only from a sound file.
@@ -537,9 +629,17 @@ TEST(WeatherModelFile, WrongSizeMagicVersionAndRanges) {
   reseal(magic);
   EXPECT_EQ(parse_model(magic.data(), magic.size(), id, nullptr), ModelCheck::bad_magic);
   std::vector<std::uint8_t> version = bytes;
-  version[4] = 3;
+  version[4] = 4;
   reseal(version);
   EXPECT_EQ(parse_model(version.data(), version.size(), id, nullptr),
+            ModelCheck::unsupported_version);
+  // A format-2 file (no interval block, 16 bytes shorter) is refused by its version.
+  std::vector<std::uint8_t> format2(bytes.begin(),
+                                    bytes.begin() + static_cast<std::ptrdiff_t>(kModelHeadsEnd + 12));
+  format2[4] = 2;
+  format2.resize(kModelHeadsEnd + 16);
+  reseal(format2);
+  EXPECT_EQ(parse_model(format2.data(), format2.size(), id, nullptr),
             ModelCheck::unsupported_version);
   // A format-1 file (16 features, 652 bytes) is refused by its version, not misread.
   std::vector<std::uint8_t> format1(bytes.begin(), bytes.begin() + 652 - 4);
@@ -558,9 +658,34 @@ TEST(WeatherModelFile, WrongSizeMagicVersionAndRanges) {
   reseal(range);
   EXPECT_EQ(parse_model(range.data(), range.size(), id, nullptr), ModelCheck::out_of_range);
   range = bytes;
-  range[11] = 0x04;  // unknown regression head bit
+  range[11] = 0x0F;  // unknown regression head bit
   reseal(range);
   EXPECT_EQ(parse_model(range.data(), range.size(), id, nullptr), ModelCheck::out_of_range);
+}
+
+// The interval block's own checks: low <= 0 <= high, the flag needs both heads, no offsets
+// without the flag, the MOR offset within the clamp range.
+TEST(WeatherModelFile, IntervalBlockRefusals) {
+  const ModelIdentity id;
+  const std::vector<std::uint8_t> bytes = serialize(full_model(), id);
+  auto with = [&](std::size_t at, std::int32_t value, std::uint8_t heads) {
+    std::vector<std::uint8_t> b = bytes;
+    for (unsigned k = 0; k < 4; ++k) b[at + k] = static_cast<std::uint8_t>(static_cast<std::uint32_t>(value) >> (8 * k));
+    b[11] = heads;
+    reseal(b);
+    return parse_model(b.data(), b.size(), id, nullptr);
+  };
+  const std::size_t block = kModelHeadsEnd + 12;  // after the calibration
+  const std::uint8_t all = kHeadLog2Mor | kHeadRainRate | kHeadIntervals;
+  EXPECT_EQ(with(block, -40000, all), ModelCheck::ok);
+  EXPECT_EQ(with(block, 1, all), ModelCheck::out_of_range);        // MOR low above the point
+  EXPECT_EQ(with(block + 4, -1, all), ModelCheck::out_of_range);   // MOR high below it
+  EXPECT_EQ(with(block + 8, 1, all), ModelCheck::out_of_range);    // rain low above it
+  EXPECT_EQ(with(block + 12, -1, all), ModelCheck::out_of_range);  // rain high below it
+  EXPECT_EQ(with(block + 4, (20 << 16) + 1, all), ModelCheck::out_of_range);
+  EXPECT_EQ(with(block, -40000, kHeadLog2Mor | kHeadIntervals), ModelCheck::out_of_range);
+  EXPECT_EQ(with(block, -40000, kHeadLog2Mor | kHeadRainRate), ModelCheck::out_of_range);
+  EXPECT_EQ(with(block, 0, kHeadLog2Mor | kHeadRainRate), ModelCheck::out_of_range);  // others set
 }
 
 TEST(WeatherModelFile, MismatchedIdentityIsRefused) {

@@ -419,6 +419,63 @@ TEST_F(Tracker, RegressionOutputsNeedTheirHead) {
   EXPECT_EQ(tracker.status().mor_m, 0);
 }
 
+// Intervals: smoothed like the point value, reported with it, only with the model's flag.
+TEST_F(Tracker, IntervalsFollowTheirPointValueAndNeedTheIntervalFlag) {
+  auto feed = [&](int frames, WeatherClass cls, std::int32_t mor, std::int32_t mor_lo,
+                  std::int32_t mor_hi, std::uint16_t rain, std::uint16_t rain_lo,
+                  std::uint16_t rain_hi) {
+    for (int i = 0; i < frames; ++i) {
+      now += 100000;
+      tracker.note_packet(now);
+      WeatherDecision d = decision(cls, kSure, mor, rain);
+      d.mor_low_m = mor_lo;
+      d.mor_high_m = mor_hi;
+      d.rain_low_q8 = rain_lo;
+      d.rain_high_q8 = rain_hi;
+      tracker.note_frame(frame(next_index++, true), &d);
+      tracker.update(now);
+    }
+  };
+  // Heads without intervals: the point values only.
+  feed(10, F, 80, 40, 160, 0, 0, 0);
+  EXPECT_TRUE(tracker.status().mor_available);
+  EXPECT_FALSE(tracker.status().mor_interval_available);
+  EXPECT_EQ(tracker.status().mor_low_m, 0);
+  EXPECT_EQ(tracker.status().mor_high_m, 0);
+  // With the flag: the same smoother state as the point (reset at the class change).
+  tracker.set_model(true, kHeadLog2Mor | kHeadRainRate | kHeadIntervals);
+  EXPECT_TRUE(tracker.status().mor_interval_available);
+  EXPECT_EQ(tracker.status().mor_low_m, 40);
+  EXPECT_EQ(tracker.status().mor_high_m, 160);
+  feed(1, F, 40, 20, 80, 0, 0, 0);
+  EXPECT_EQ(tracker.status().mor_m, 70);       // 80 + (40 - 80) / 4
+  EXPECT_EQ(tracker.status().mor_low_m, 35);   // 40 + (20 - 40) / 4
+  EXPECT_EQ(tracker.status().mor_high_m, 140); // 160 + (80 - 160) / 4
+  EXPECT_FALSE(tracker.status().rain_interval_available);
+  // Rain: the MOR interval goes with the MOR; the rain interval starts at the change.
+  feed(cfg.hysteresis.switch_frames, R, 0, 0, 0, 10 * 256, 4 * 256, 20 * 256);
+  EXPECT_EQ(tracker.status().weather, R);
+  EXPECT_FALSE(tracker.status().mor_interval_available);
+  EXPECT_EQ(tracker.status().mor_low_m, 0);
+  EXPECT_TRUE(tracker.status().rain_interval_available);
+  EXPECT_EQ(tracker.status().rain_low_q8, 4 * 256);
+  EXPECT_EQ(tracker.status().rain_high_q8, 20 * 256);
+  EXPECT_LE(tracker.status().rain_low_q8, tracker.status().rain_rate_q8);
+  EXPECT_LE(tracker.status().rain_rate_q8, tracker.status().rain_high_q8);
+  // Not valid (sensor time-out): no interval, as no point value.
+  now += cfg.sensor_timeout_us;
+  tracker.update(now);
+  EXPECT_EQ(tracker.status().state, SystemState::sensor_timeout);
+  EXPECT_FALSE(tracker.status().rain_rate_available);
+  EXPECT_FALSE(tracker.status().rain_interval_available);
+  EXPECT_EQ(tracker.status().rain_low_q8, 0U);
+  EXPECT_EQ(tracker.status().rain_high_q8, 0U);
+  // The flag without the rain head gives no rain interval.
+  feed(3, R, 0, 0, 0, 10 * 256, 4 * 256, 20 * 256);
+  tracker.set_model(true, kHeadLog2Mor | kHeadIntervals);
+  EXPECT_FALSE(tracker.status().rain_interval_available);
+}
+
 TEST_F(Tracker, ConfidenceIsTheSmoothedProbabilityOfTheReportedClass) {
   run(10, C);
   EXPECT_EQ(tracker.status().confidence_q16, kSure);

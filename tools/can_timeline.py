@@ -1,12 +1,16 @@
 #!/usr/bin/python3
 """Decodes a candump log of lidarwx frames with docs/lidarwx.dbc (canmatrix, python-can)
 and prints a readable timeline of the weather status: one line per change of state,
-weather or valid flag (or every frame with --all), with the E2E check of each frame.
+weather or valid flag (or every frame with --all), with the E2E check of each frame. The
+intervals of MOR and rain rate (LidarWxQuantities, sent right after each status frame) are
+shown next to their point value, e.g. "85 m [51..140]".
 
 Usage: can_timeline.py LOG [--dbc docs/lidarwx.dbc] [--all] [--diag] [--t0 EPOCH_S]
 --diag: also every diagnostics frame, its page (Input .. Faults) and the page's signals.
 Exit 0; 1 when no status frame or a bad CRC; 2 when LOG is not a candump -l log.
-Importable: decode_log(log, dbc) -> list of status dicts, diagnostics dicts.
+Importable: decode_log(log, dbc) -> list of status dicts, diagnostics dicts; a status dict
+carries the interval of the quantities frame that followed it (mor_low .. rain_high, None
+when not available or not received, quantities_crc_ok).
 """
 import argparse
 import os
@@ -34,7 +38,9 @@ def decode_log(log, dbc=DEFAULT_DBC):
     db = canmatrix.formats.loadp_flat(dbc)
     status = db.frame_by_name("LidarWxStatus")
     diag = db.frame_by_name("LidarWxDiag")
+    quantities = db.frame_by_name("LidarWxQuantities")
     sid, did = status.arbitration_id.id, diag.arbitration_id.id
+    qid = quantities.arbitration_id.id
     out_status, out_diag = [], []
     for m in can.CanutilsLogReader(log):
         data = bytes(m.data)
@@ -55,6 +61,20 @@ def decode_log(log, dbc=DEFAULT_DBC):
                 "mor": None if raw["VisibilityMor"] == 65535 else raw["VisibilityMor"],
                 "rain": None if raw["RainRate"] == 4095 else raw["RainRate"] / 10.0,
                 "raw": raw,
+                "mor_low": None, "mor_high": None, "rain_low": None, "rain_high": None,
+                "quantities_crc_ok": None,
+            })
+        elif m.arbitration_id == qid and len(data) == 8 and out_status:
+            d = quantities.decode(data)
+            raw = {k: v.raw_value for k, v in d.items()}
+            counter = raw["WxQuant_AliveCounter"]
+
+            def value(name, scale):
+                return None if raw[name] == 4095 else raw[name] * scale
+            out_status[-1].update({
+                "mor_low": value("MorLow", 1), "mor_high": value("MorHigh", 1),
+                "rain_low": value("RainRateLow", 0.1), "rain_high": value("RainRateHigh", 0.1),
+                "quantities_crc_ok": raw["WxQuant_CRC"] == e2e_crc(quantities, db, data, counter),
             })
         elif m.arbitration_id == did and len(data) == 8:
             d = diag.decode(data)
@@ -77,6 +97,14 @@ def fmt(v, unit, spec="{:.1f}"):
     return "-" if v is None else spec.format(v) + unit
 
 
+def fmt_interval(v, low, high, unit, spec):
+    """The point value with its interval when one came: "85 m [51..140]"."""
+    text = fmt(v, unit, spec)
+    if v is not None and low is not None and high is not None:
+        text += f" [{spec.format(low)}..{spec.format(high)}]"
+    return text
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("log")
@@ -95,16 +123,18 @@ def main():
         print("no status frames in", a.log)
         return 1
     t0 = a.t0 if a.t0 is not None else frames[0]["t"]
-    print(f"{'time_s':>7}  {'state':<14} {'weather':<13} {'confidence':>10} {'MOR':>8} "
-          f"{'rain':>10}  E2E")
+    print(f"{'time_s':>7}  {'state':<14} {'weather':<13} {'confidence':>10} {'MOR':>18} "
+          f"{'rain':>22}  E2E")
     last = None
-    bad = sum(1 for f in frames if not f["crc_ok"])
+    bad = sum(1 for f in frames if not f["crc_ok"] or f["quantities_crc_ok"] is False)
     for i, f in enumerate(frames):
         key = (f["state"], f["weather"], f["valid"])
         if a.all or key != last or i == len(frames) - 1:
             print(f"{f['t'] - t0:7.2f}  {f['state']:<14} {f['weather']:<13} "
-                  f"{fmt(f['confidence'], ' %'):>10} {fmt(f['mor'], ' m', '{:.0f}'):>8} "
-                  f"{fmt(f['rain'], ' mm/h'):>10}  {'ok' if f['crc_ok'] else 'BAD CRC'}")
+                  f"{fmt(f['confidence'], ' %'):>10} "
+                  f"{fmt_interval(f['mor'], f['mor_low'], f['mor_high'], ' m', '{:.0f}'):>18} "
+                  f"{fmt_interval(f['rain'], f['rain_low'], f['rain_high'], ' mm/h', '{:.1f}'):>22}"
+                  f"  {'ok' if f['crc_ok'] and f['quantities_crc_ok'] is not False else 'BAD CRC'}")
         last = key
     if a.diag:
         for x in diag:

@@ -22,7 +22,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 TOOL = os.path.join(HERE, "..", "..", "tools", "can_timeline.py")
 sys.path.insert(0, os.path.dirname(TOOL))
 import can_timeline  # noqa: E402
-IDS = [0x5A0, 0x5A1, 0x5A0, 0x5A1, 0x123]  # mostly the lidarwx frames
+IDS = [0x5A0, 0x5A1, 0x5A2, 0x5A0, 0x5A1, 0x5A2, 0x123]  # mostly the lidarwx frames
 
 
 def well_formed(rng):

@@ -85,6 +85,33 @@ def check_status(frame, db, vector, index):
           f"{where}: E2E CRC mismatch")
 
 
+def check_quantities(frame, db, vector, index):
+    data = bytes.fromhex(vector["data"])
+    decoded = frame.decode(data)
+    phys = {name: s.phys_value for name, s in decoded.items()}
+    inp = vector["input"]
+    where = f"quantities vector {index} {inp}"
+    mor = inp["valid"] and inp["mor_available"] and inp["mor_interval_available"]
+    rain = inp["valid"] and inp["rain_rate_available"] and inp["rain_interval_available"]
+    for signal, field in (("MorLow", "mor_low_m"), ("MorHigh", "mor_high_m")):
+        if mor:
+            want = min(max(inp[field], 0), 4094)
+            check(near(phys[signal], want), f"{where}: {signal} {phys[signal]} != {want}")
+        else:
+            check(not_available(frame, decoded, signal), f"{where}: {signal} available")
+    for signal, field in (("RainRateLow", "rain_low_q8"), ("RainRateHigh", "rain_high_q8")):
+        if rain:
+            tenths = min(round_half_up(Fraction(inp[field], 256) * 10), 4094)
+            check(near(phys[signal], Decimal(tenths) / 10),
+                  f"{where}: {signal} {phys[signal]} != {tenths / 10}")
+        else:
+            check(not_available(frame, decoded, signal), f"{where}: {signal} available")
+    counter = decoded["WxQuant_AliveCounter"].raw_value
+    check(counter == index % 15, f"{where}: alive counter {counter} != {index % 15}")
+    check(decoded["WxQuant_CRC"].raw_value == e2e_expected_crc(frame, db, data, counter),
+          f"{where}: E2E CRC mismatch")
+
+
 DIAG_PAGES = {
     0: [("DatagramsReceived", "datagrams", 16), ("MissingPackets", "missing_packets", 16),
         ("MalformedDatagrams", "malformed_datagrams", 8)],
@@ -136,6 +163,7 @@ def main():
     db = canmatrix.formats.loadp_flat(dbc)
     status = db.frame_by_name("LidarWxStatus")
     diag = db.frame_by_name("LidarWxDiag")
+    quantities = db.frame_by_name("LidarWxQuantities")
 
     # The DBC states the library's defaults.
     check(status.arbitration_id.id == config["status_id"], "status CAN ID differs from the default")
@@ -145,8 +173,12 @@ def main():
     check(diag.cycle_time * 1000 == config["diag_cycle_us"], "diagnostics GenMsgCycleTime")
     check(int(status.attribute("E2E_DataID", db)) == config["status_data_id"], "status E2E_DataID")
     check(int(diag.attribute("E2E_DataID", db)) == config["diag_data_id"], "diagnostics E2E_DataID")
+    check(quantities.arbitration_id.id == config["quantities_id"], "quantities CAN ID")
+    check(quantities.cycle_time * 1000 == config["status_cycle_us"], "quantities GenMsgCycleTime")
+    check(int(quantities.attribute("E2E_DataID", db)) == config["quantities_data_id"],
+          "quantities E2E_DataID")
     modes = ["BOTH", "ALT", "LOW", "NIBBLE"]
-    for f in (status, diag):
+    for f in (status, diag, quantities):
         check(f.attribute("E2E_Profile", db) == "PROFILE_01", f"{f.name}: E2E_Profile")
         check(f.attribute("E2E_DataIDMode", db) == modes[config["data_id_mode"]],
               f"{f.name}: E2E_DataIDMode")
@@ -162,6 +194,14 @@ def main():
 
     statuses = [v for v in vectors if v["kind"] == "status"]
     diags = [v for v in vectors if v["kind"] == "diag"]
+    quants = [v for v in vectors if v["kind"] == "quantities"]
+    check(len(quants) == len(statuses), "one quantities frame per status input")
+    check(any(v["input"]["mor_interval_available"] and v["input"]["valid"] for v in quants) and
+          any(v["input"]["rain_interval_available"] and v["input"]["valid"] for v in quants),
+          "vectors with both intervals available")
+    for i, v in enumerate(quants):
+        check(v["id"] == quantities.arbitration_id.id, f"quantities vector {i}: id")
+        check_quantities(quantities, db, v, i)
     check(len(statuses) > 15, "the alive counter must wrap at least once")
     for i, v in enumerate(statuses):
         check(v["id"] == status.arbitration_id.id, f"status vector {i}: id")
@@ -178,7 +218,7 @@ def main():
 
     for f in FAILURES:
         print("FAIL:", f)
-    print(f"{len(statuses)} status and {len(diags)} diagnostics frames checked, "
+    print(f"{len(statuses)} status, {len(quants)} quantities and {len(diags)} diagnostics frames checked, "
           f"{len(FAILURES)} failure(s)")
     return 1 if FAILURES else 0
 

@@ -157,10 +157,16 @@ def case_weather(lidarwxd, lidarwx, work):
               "weather: stays Fog to the end (leave needs 30 frames)")
         check(all(f["mor"] is not None and 10 <= f["mor"] <= 100 for f in fog_frames),
               f"weather: MOR available in Fog, near 30 m ({fog_frames[-1]['mor']} m)")
+        check(all(f["quantities_crc_ok"] and f["mor_low"] is not None
+                  and f["mor_low"] <= f["mor"] <= f["mor_high"] for f in fog_frames),
+              f"weather: LidarWxQuantities after each Fog status, its MOR interval around the "
+              f"MOR ({[(f['mor_low'], f['mor'], f['mor_high']) for f in fog_frames[-2:]]})")
     check(c.get("task.frames_classified", 0) >= 35,
           f"weather: frames classified ({c.get('task.frames_classified')})")
     check(c.get("task.status_frames_sent") == len(frames),
           f"weather: status frames counted = logged ({c.get('task.status_frames_sent')} vs {len(frames)})")
+    check(c.get("task.quantities_frames_sent") == len(frames),
+          f"weather: one quantities frame per status ({c.get('task.quantities_frames_sent')})")
     check(c.get("udp.received") == len(recs) and c.get("decode.data_packets") == len(recs),
           f"weather: every packet received and decoded ({c.get('udp.received')} of {len(recs)})")
     for group in ("udp.", "decode.", "task.", "candump_log.", "executive."):
@@ -339,7 +345,7 @@ def case_config(lidarwxd, lidarwx, work):
                      "--udp", "127.0.0.1:0", "--max-runtime-s", "0.35"],
                     "[can]\nstatus_id = 0x5A0\ncycle_ms = 100\n")
     ids = {l.split()[2].split("#")[0] for l in open(os.path.join(work, "o.log"))}
-    check(rc == 0 and ids == {"123", "5A1"}, f"config: --status-id overrides the file ({ids})")
+    check(rc == 0 and ids == {"123", "5A1", "5A2"}, f"config: --status-id overrides the file ({ids})")
 
 
 def case_filter(lidarwxd, lidarwx, work):

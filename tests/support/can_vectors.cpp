@@ -2,6 +2,7 @@
 // line, for tests/can/test_dbc.py to decode with docs/lidarwx.dbc:
 //   {"kind":"config", ...defaults of CanOutputConfig...}
 //   {"kind":"status","input":{...WeatherStatus...},"id":N,"extended":B,"data":"HEX"}
+//   {"kind":"quantities","input":{...WeatherStatus intervals...},"id":N,"data":"HEX"}
 //   {"kind":"diag","page":P,"input":{...DiagnosticCounters...},"id":N,"data":"HEX"}
 #include <cstdio>
 #include <vector>
@@ -30,6 +31,14 @@ std::vector<WeatherStatus> status_table() {
   s.mor_available = true;
   s.mor_m = 85;
   table.push_back(s);
+  s.mor_interval_available = true;  // with its interval
+  s.mor_low_m = 51;
+  s.mor_high_m = 140;
+  table.push_back(s);
+  s.mor_low_m = 3000;
+  s.mor_high_m = 70000;  // saturates on the bus
+  table.push_back(s);
+  s.mor_interval_available = false;
   s.mor_m = 1048576;  // saturates on the bus
   s.state = SystemState::degraded_input;
   table.push_back(s);
@@ -43,6 +52,19 @@ std::vector<WeatherStatus> status_table() {
   table.push_back(s);
   s.rain_rate_q8 = 65535;
   table.push_back(s);
+  s.rain_interval_available = true;
+  s.rain_rate_q8 = 12 * 256 + 77;
+  s.rain_low_q8 = 5 * 256 + 26;      // 5.1 mm/h
+  s.rain_high_q8 = 30 * 256 + 200;   // 30.78 -> 30.8 mm/h
+  table.push_back(s);
+  s.rain_high_q8 = 65535;
+  table.push_back(s);
+  s.valid = false;  // the interval is not available without a valid status
+  s.state = SystemState::sensor_timeout;
+  table.push_back(s);
+  s.valid = true;
+  s.state = SystemState::valid;
+  s.rain_interval_available = false;
   s.rain_rate_available = false;  // model without a rain head
   table.push_back(s);
   for (SystemState st : {SystemState::sensor_timeout, SystemState::model_mismatch,
@@ -62,6 +84,12 @@ std::vector<WeatherStatus> status_table() {
     w.mor_m = w.mor_available ? i * 517 : 0;
     w.rain_rate_available = w.weather == WeatherClass::rain;
     w.rain_rate_q8 = w.rain_rate_available ? static_cast<std::uint16_t>(i * 1931) : 0;
+    w.mor_interval_available = w.mor_available && i % 4 != 0;
+    w.mor_low_m = w.mor_m / 2;
+    w.mor_high_m = w.mor_m * 2 + 1;
+    w.rain_interval_available = w.rain_rate_available && i % 4 != 1;
+    w.rain_low_q8 = static_cast<std::uint16_t>(w.rain_rate_q8 / 3);
+    w.rain_high_q8 = static_cast<std::uint16_t>(w.rain_rate_q8 + (w.rain_rate_q8 < 40000 ? 7777 : 0));
     table.push_back(w);
   }
   return table;
@@ -74,10 +102,13 @@ int main() {
   std::printf(
       "{\"kind\":\"config\",\"status_id\":%u,\"diag_id\":%u,\"extended\":%s,"
       "\"status_data_id\":%u,\"diag_data_id\":%u,\"data_id_mode\":%u,"
+      "\"quantities_id\":%u,\"quantities_data_id\":%u,"
       "\"status_cycle_us\":%lld,\"diag_cycle_us\":%lld}\n",
       config.status_id, config.diagnostics_id, config.extended_ids ? "true" : "false",
       config.status_data_id, config.diagnostics_data_id,
-      static_cast<unsigned>(config.data_id_mode), static_cast<long long>(config.status_cycle_us),
+      static_cast<unsigned>(config.data_id_mode), config.quantities_id,
+      static_cast<unsigned>(config.quantities_data_id),
+      static_cast<long long>(config.status_cycle_us),
       static_cast<long long>(config.diagnostics_cycle_us));
   CanMessageEncoder enc;
   for (const WeatherStatus& s : status_table()) {
@@ -92,6 +123,21 @@ int main() {
         static_cast<unsigned>(s.weather), s.confidence_q16, s.mor_available ? "true" : "false",
         s.mor_m, s.rain_rate_available ? "true" : "false", s.rain_rate_q8, f.id,
         f.extended ? "true" : "false");
+    print_hex(f);
+    std::printf("\"}\n");
+  }
+  for (const WeatherStatus& s : status_table()) {
+    CanFrame f;
+    if (enc.encode_quantities(config, s, &f) != Status::ok) return 1;
+    std::printf(
+        "{\"kind\":\"quantities\",\"input\":{\"valid\":%s,\"mor_available\":%s,"
+        "\"mor_interval_available\":%s,\"mor_low_m\":%d,\"mor_high_m\":%d,"
+        "\"rain_rate_available\":%s,\"rain_interval_available\":%s,\"rain_low_q8\":%u,"
+        "\"rain_high_q8\":%u},\"id\":%u,\"extended\":%s,\"data\":\"",
+        s.valid ? "true" : "false", s.mor_available ? "true" : "false",
+        s.mor_interval_available ? "true" : "false", s.mor_low_m, s.mor_high_m,
+        s.rain_rate_available ? "true" : "false", s.rain_interval_available ? "true" : "false",
+        s.rain_low_q8, s.rain_high_q8, f.id, f.extended ? "true" : "false");
     print_hex(f);
     std::printf("\"}\n");
   }

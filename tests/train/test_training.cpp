@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -200,6 +201,95 @@ TEST_F(Training, EvalRefusesAModelOfAnotherReturnMode) {
   LinearWeatherModel parsed{};
   EXPECT_FALSE(read_model_file(path, training_identity(vlp16::ReturnMode::strongest), &parsed, &error));
   EXPECT_NE(error.find(to_string(ModelCheck::return_mode_mismatch)), std::string::npos) << error;
+}
+
+// ---- intervals -------------------------------------------------------------------------
+
+TEST(Intervals, QuantileInterpolatesAndOffsetsKeepThePointInside) {
+  EXPECT_DOUBLE_EQ(quantile({5, 1, 4, 2, 3}, 0.1), 1.4);  // numpy: 1 + 0.4 * (2 - 1)
+  EXPECT_DOUBLE_EQ(quantile({5, 1, 4, 2, 3}, 0.9), 4.6);
+  EXPECT_DOUBLE_EQ(quantile({7}, 0.3), 7.0);
+  EXPECT_DOUBLE_EQ(quantile({}, 0.5), 0.0);
+  const IntervalOffsets biased = interval_offsets({1.0, 2.0, 3.0, 4.0, 5.0});
+  EXPECT_DOUBLE_EQ(biased.low, 0.0);  // every truth above the point: low clamped to 0
+  EXPECT_DOUBLE_EQ(biased.high, 4.6);
+}
+
+TEST(Intervals, CoverageCountsTruthsInsideAndTheMedianFactor) {
+  const std::vector<IntervalSample> samples = {
+      {20, 20, 10, 40, 20},   // inside, factor 1
+      {20, 20, 25, 40, 30},   // below the interval, factor 1.5
+      {20, 20, 10, 20, 10},   // on the upper bound: inside, factor 2
+      {60, 60, 30, 50, 40},   // above, factor 1.5
+  };
+  const CoverageReport r = coverage_of(samples);
+  ASSERT_EQ(r.levels.size(), 2U);
+  EXPECT_EQ(r.levels[0].level, 20);
+  EXPECT_EQ(r.levels[0].frames, 3U);
+  EXPECT_EQ(r.levels[0].covered, 2U);
+  EXPECT_DOUBLE_EQ(r.levels[0].median_factor_error, 1.5);
+  EXPECT_EQ(r.levels[1].covered, 0U);
+  EXPECT_EQ(r.total.frames, 4U);
+  EXPECT_EQ(r.total.covered, 2U);
+  EXPECT_DOUBLE_EQ(r.total.median_factor_error, 1.5);
+  EXPECT_DOUBLE_EQ(factor_error(0.0, 0.2), 2.0);  // clamped to kMinRainForFactor
+}
+
+// A problem whose truth is known: log2(MOR) and the rain rate are linear in feature 0 plus
+// Gaussian noise of known sigma, in 8 sources. The held-out offsets must come out near
+// +-1.2816 sigma, the cross-conformal coverage near 0.8, the median factor near the
+// median of |noise|.
+TEST(Intervals, SyntheticHeadsRecoverTheNoiseQuantilesAndCoverEightyPercent) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  constexpr double kMorSigma = 0.3;   // log2 m
+  constexpr double kRainSigma = 2.0;  // mm/h
+  std::vector<Frame> frames;
+  for (int source = 0; source < 8; ++source) {
+    for (int i = 0; i < 150; ++i) {
+      for (WeatherClass cls : {WeatherClass::fog, WeatherClass::rain, WeatherClass::clear}) {
+        Frame f;
+        f.source = "s" + std::to_string(source);
+        f.split = "train";
+        f.cls = cls;
+        f.features.valid_mask = (std::uint64_t{1} << kFeatureCount) - 1U;
+        for (std::size_t k = 0; k < kFeatureCount; ++k) f.features.value[k] = unit(rng);
+        const double x = f.features.value[0];
+        if (cls == WeatherClass::fog) f.mor_m = std::exp2(5.5 + 0.5 * x + kMorSigma * unit(rng));
+        if (cls == WeatherClass::rain) f.rain_mm_h = 30.0 + 8.0 * x + kRainSigma * unit(rng);
+        frames.push_back(f);
+      }
+    }
+  }
+  FloatModel model = standardisation_of(frames);
+  fit_regression(frames, &model);
+  ASSERT_TRUE(model.has_regression);
+  CoverageReport mor, rain;
+  fit_intervals(frames, &model, &mor, &rain);
+  ASSERT_TRUE(model.has_intervals);
+  EXPECT_NEAR(model.log2_mor_low, -1.2816 * kMorSigma, 0.05);
+  EXPECT_NEAR(model.log2_mor_high, 1.2816 * kMorSigma, 0.05);
+  EXPECT_NEAR(model.rain_low, -1.2816 * kRainSigma, 0.3);
+  EXPECT_NEAR(model.rain_high, 1.2816 * kRainSigma, 0.3);
+  EXPECT_EQ(mor.total.frames, 8U * 150U);
+  EXPECT_NEAR(mor.total.coverage(), 0.8, 0.04);
+  EXPECT_NEAR(rain.total.coverage(), 0.8, 0.04);
+  EXPECT_NEAR(mor.total.median_factor_error, std::exp2(0.6745 * kMorSigma), 0.03);
+
+  // The device carries the same offsets.
+  std::uint32_t clipped = 0;
+  const LinearWeatherModel device = to_device(model, &clipped);
+  EXPECT_NE(device.regression_heads & kHeadIntervals, 0);
+  EXPECT_TRUE(tables_in_range(device));
+  QuantizedFeatures q;  // the class heads are untrained here: force fog with a bias
+
+  ASSERT_EQ(quantize_features(frames[0].features, device, &q, nullptr), Status::ok);
+  LinearWeatherModel fog_only = device;
+  fog_only.classes[static_cast<std::size_t>(WeatherClass::fog)].bias_q16 = 1 << 16;
+  const WeatherDecision d = classify(q, fog_only);
+  ASSERT_EQ(d.cls, WeatherClass::fog);
+  EXPECT_NEAR(std::log2(double(d.mor_low_m) / d.mor_m), model.log2_mor_low, 0.03);
+  EXPECT_NEAR(std::log2(double(d.mor_high_m) / d.mor_m), model.log2_mor_high, 0.03);
 }
 
 }  // namespace

@@ -191,7 +191,8 @@ bool apply_config_table(const toml::table& t, const std::string& path, DaemonCon
       {"input", {"udp", "sensor_address", "return_mode", "receive_buffer_bytes", "reorder_depth"}},
       {"model", {"file"}},
       {"can", {"interface", "candump_log", "status_id", "diagnostics_id", "status_data_id",
-               "diagnostics_data_id", "cycle_ms", "frame_sync"}},
+               "diagnostics_data_id", "quantities_id", "quantities_data_id", "cycle_ms",
+               "frame_sync"}},
       {"tracker", {"timeout_ms", "evidence_max_loss_permille"}},
       {"executive", {"step_ms", "fifo_priority", "mlock"}},
       {"daemon", {"max_runtime_s", "quiet"}},
@@ -231,6 +232,8 @@ bool apply_config_table(const toml::table& t, const std::string& path, DaemonCon
       read_key(t, "can", "diagnostics_id", &c.diagnostics_id, &why) &&
       read_key(t, "can", "status_data_id", &c.status_data_id, &why) &&
       read_key(t, "can", "diagnostics_data_id", &c.diagnostics_data_id, &why) &&
+      read_key(t, "can", "quantities_id", &c.quantities_id, &why) &&
+      read_key(t, "can", "quantities_data_id", &c.quantities_data_id, &why) &&
       read_key(t, "can", "cycle_ms", &c.cycle_ms, &why) &&
       read_key(t, "can", "frame_sync", &c.frame_sync, &why) &&
       read_key(t, "input", "reorder_depth", &c.reorder_depth, &why) &&
@@ -288,6 +291,18 @@ bool validate_config(const DaemonConfig& c, std::string* error) {
   if (c.diagnostics_data_id == c.status_data_id) {
     return fail("can.diagnostics_data_id: must differ from can.status_data_id");
   }
+  if (c.quantities_id < 0 || c.quantities_id > 0x7FF) {
+    return fail("can.quantities_id: must be 0..0x7FF");
+  }
+  if (c.quantities_id == c.status_id || c.quantities_id == c.diagnostics_id) {
+    return fail("can.quantities_id: must differ from can.status_id and can.diagnostics_id");
+  }
+  if (c.quantities_data_id < 0 || c.quantities_data_id > 0xFFFF) {
+    return fail("can.quantities_data_id: must be 0..0xFFFF");
+  }
+  if (c.quantities_data_id == c.status_data_id || c.quantities_data_id == c.diagnostics_data_id) {
+    return fail("can.quantities_data_id: must differ from the other two data ids");
+  }
   if (c.cycle_ms < 10 || c.cycle_ms > 10000) {
     return fail("can.cycle_ms: must be 10..10000");
   }
@@ -330,6 +345,8 @@ CyclicTaskConfig task_config(const DaemonConfig& c) {
   t.can.diagnostics_id = static_cast<std::uint32_t>(c.diagnostics_id);
   t.can.status_data_id = static_cast<std::uint16_t>(c.status_data_id);
   t.can.diagnostics_data_id = static_cast<std::uint16_t>(c.diagnostics_data_id);
+  t.can.quantities_id = static_cast<std::uint32_t>(c.quantities_id);
+  t.can.quantities_data_id = static_cast<std::uint16_t>(c.quantities_data_id);
   t.can.status_cycle_us = c.cycle_ms * 1000;
   t.can.diagnostics_cycle_us = c.cycle_ms * 1000;
   t.send_status_at_frame_end = c.frame_sync;

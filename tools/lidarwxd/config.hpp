@@ -31,6 +31,8 @@ struct DaemonConfig {
   std::int64_t diagnostics_id = 0x5A1;
   std::int64_t status_data_id = 0x05A0;
   std::int64_t diagnostics_data_id = 0x05A1;
+  std::int64_t quantities_id = 0x5A2;       ///< the intervals of the status (docs/can.md)
+  std::int64_t quantities_data_id = 0x05A2;
   std::int64_t cycle_ms = 100;          ///< status and diagnostics cycle
   /// Status in the step that ends a frame (at most every half cycle); the timer stands in
   /// after 1.5 cycles without a frame. false: a pure cyclic schedule.

@@ -147,11 +147,12 @@ void print_counters(const host::UdpPacketSource& udp, const CyclicTask& task,
   const TaskCounters& t = task.counters();
   std::fprintf(stderr,
                "lidarwxd: task: steps=%u datagrams=%u frames=%u frames_classified=%u "
-               "status_frames_sent=%u diagnostics_frames_sent=%u send_busy=%u send_failed=%u "
+               "status_frames_sent=%u quantities_frames_sent=%u diagnostics_frames_sent=%u "
+               "send_busy=%u send_failed=%u "
                "frames_superseded=%u missed_slots=%u datagram_budget_exhausted=%u "
                "deadline_misses=%u model_mismatch_frames=%u\n",
                t.steps, t.datagrams, t.frames, t.frames_classified, t.status_frames_sent,
-               t.diagnostics_frames_sent, t.send_busy, t.send_failed, t.frames_superseded,
+               t.quantities_frames_sent, t.diagnostics_frames_sent, t.send_busy, t.send_failed, t.frames_superseded,
                t.missed_slots, t.datagram_budget_exhausted, t.deadline_misses,
                t.model_mismatch_frames);
   if (can != nullptr) {
