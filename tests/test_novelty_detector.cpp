@@ -245,10 +245,10 @@ LinearWeatherModel model_with_novelty() {
 TEST(NoveltyModelFile, BlockRoundTripsAtItsDocumentedOffset) {
   const LinearWeatherModel m = model_with_novelty();
   const std::vector<std::uint8_t> bytes = file_of(m);
-  EXPECT_EQ(kModelFileSize, kModelCoreSize + kNoveltyBlockSize + 4);
+  EXPECT_EQ(kModelFileSize, kModelNoveltyOffset + kNoveltyBlockSize + 4);
   // docs/model-format.md: the block starts with the threshold at kModelCoreSize.
   std::int32_t threshold = 0;
-  std::memcpy(&threshold, bytes.data() + kModelCoreSize, 4);  // little-endian host
+  std::memcpy(&threshold, bytes.data() + kModelNoveltyOffset, 4);  // little-endian host
   EXPECT_EQ(threshold, m.novelty.distance_threshold_q16);
   LinearWeatherModel back{};
   ASSERT_EQ(parse_model(bytes.data(), bytes.size(), {}, &back), ModelCheck::ok);
@@ -263,7 +263,7 @@ TEST(NoveltyModelFile, BlockRoundTripsAtItsDocumentedOffset) {
 
 TEST(NoveltyModelFile, BadBlockValuesAreOutOfRange) {
   const std::vector<std::uint8_t> good = file_of(model_with_novelty());
-  const std::size_t block = kModelCoreSize;
+  const std::size_t block = kModelNoveltyOffset;
   struct Case {
     const char* what;
     std::size_t offset;
