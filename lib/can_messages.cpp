@@ -91,7 +91,7 @@ PageValues page_values(const DiagnosticCounters& c, DiagPage page) {
       return {low16(c.timeline_resyncs), low16(c.reordered_packets), c.output_faults};
     case DiagPage::novelty: {
       // Distance d^2 in whole units, 12 bits saturated; reason in the top nibble.
-      const std::int32_t units = (c.last_novelty_distance_q16 + 32768) >> 16;
+      const std::int64_t units = (std::int64_t{c.last_novelty_distance_q16} + 32768) >> 16;
       const std::uint32_t distance =
           units <= 0 ? 0U
                      : (units >= kDiagNoveltyDistanceMax ? kDiagNoveltyDistanceMax

@@ -420,7 +420,7 @@ TEST(CyclicTask, SceneOutsideTheTrainedRangeIsNotAssessableOnTheBus) {
             static_cast<int>(WeatherClass::clear));
   rig.sensor.distance_raw = 500;  // 1 m: the model would call it fog, confidently
   const std::size_t wall_from = rig.status_frames().size();
-  rig.run_until(kStart + 2000000);
+  rig.run_until(kStart + 2100000);
   const std::vector<SentFrame> frames = rig.status_frames();
   bool saw_fog = false;
   for (std::size_t i = wall_from; i < frames.size(); ++i) {
@@ -438,7 +438,7 @@ TEST(CyclicTask, SceneOutsideTheTrainedRangeIsNotAssessableOnTheBus) {
   bool seen_novelty = false;
   for (const SentFrame& sent : rig.frames_with_id(rig.config.can.diagnostics_id)) {
     ASSERT_TRUE(unpack_diagnostics(sent.frame, rig.config.can, &page, &d));
-    if (page == DiagPage::novelty && sent.time > kStart + 1500000) {
+    if (page == DiagPage::novelty && sent.time > kStart + 1500000) {  // pages 7 cycles apart
       seen_novelty = true;
       EXPECT_GE(d.not_assessable_frames, 5U);
       EXPECT_EQ(d.last_novelty_reason, static_cast<std::uint8_t>(NoveltyReason::feature_range));

@@ -523,7 +523,7 @@ TEST_F(Tracker, NotAssessableFramesEnterAndLeaveNotAssessable) {
   run(1, R);
   run(1, C);
   EXPECT_TRUE(tracker.status().not_assessable);
-  run(cfg.hysteresis.enter_frames - 1, C);
+  run(cfg.hysteresis.enter_frames - 2, C);  // the rain frame cost the clear count one
   EXPECT_TRUE(tracker.status().not_assessable);
   run(1, C);
   EXPECT_FALSE(tracker.status().not_assessable);
