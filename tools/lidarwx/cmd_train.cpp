@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "default_models.hpp"
 #include "lidarwx/train/training.hpp"
 
 namespace lidarwx::cli {
@@ -21,6 +22,8 @@ Command add_train_command(CLI::App& app) {
     std::string out;
     std::string classifier = "svm";
     std::string features = "best";
+    bool novelty_only = false;
+    train::NoveltyOptions novelty{};
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -43,6 +46,18 @@ Command add_train_command(CLI::App& app) {
                   "cross-validated; the counts unless all is more than one standard error better)")
       ->check(CLI::IsMember({"all", "isolated", "best"}))
       ->capture_default_str();
+  cmd->add_flag("--novelty-only", a->novelty_only,
+                 "Keep the shipped model's scaling and heads for this return mode and fit only "
+                 "the novelty block on the training frames (minutes instead of a retraining)");
+  cmd->add_option("--novelty-quantile", a->novelty.quantile,
+                  "Quantile of the out-of-fold novelty distances the threshold starts from")
+      ->check(CLI::Range(0.5, 1.0))->capture_default_str();
+  cmd->add_option("--novelty-margin", a->novelty.margin,
+                  "Threshold = quantile x this margin")
+      ->check(CLI::Range(1.0, 100.0))->capture_default_str();
+  cmd->add_option("--novelty-range-margin", a->novelty.range_margin_fraction,
+                  "Feature range widened by this share of its training span on each side")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
   return [a]() {
     std::vector<train::Frame> frames;
     std::string error;
@@ -56,13 +71,34 @@ Command add_train_command(CLI::App& app) {
       std::fprintf(stderr, "lidarwx train: %s: no complete training frames\n", csv.c_str());
       return 1;
     }
+    if (a->novelty_only) {
+      const ModelIdentity identity = train::training_identity(parse_model_mode(a->mode));
+      const LinearWeatherModel* shipped = default_model(identity);
+      if (shipped == nullptr) {
+        std::fprintf(stderr, "lidarwx train: no shipped model for this return mode\n");
+        return 1;
+      }
+      LinearWeatherModel model = *shipped;
+      const train::NoveltyReport nov = train::fit_novelty(frames, &model, a->novelty);
+      std::printf("novelty: %zu features, out-of-fold d^2 quantile %.2f, max %.2f, threshold "
+                  "%.2f; out-of-fold frames above it: %zu/%zu; clipped %u\n",
+                  nov.used_features, nov.oof_quantile, nov.oof_max, nov.threshold,
+                  nov.oof_above_threshold, nov.oof_frames, nov.clipped);
+      if (!train::write_model_file(a->out, model, identity, &error)) {
+        std::fprintf(stderr, "lidarwx train: %s\n", error.c_str());
+        return 1;
+      }
+      std::printf("model written to %s\n", a->out.c_str());
+      return 0;
+    }
     const train::Classifier family = a->classifier == "softmax" ? train::Classifier::softmax
                                      : a->classifier == "best"  ? train::Classifier::best
                                                                 : train::Classifier::svm;
     std::vector<train::FeatureSet> sets;  // empty: every set
     if (a->features == "all") sets = {train::FeatureSet::all};
     if (a->features == "isolated") sets = {train::FeatureSet::isolated_returns};
-    const train::TrainResult result = train::train_model(frames, family, sets);
+    train::TrainResult result = train::train_model(frames, family, sets);
+    result.novelty = train::fit_novelty(frames, &result.device, a->novelty);  // the options given
     std::printf("training frames: %zu, folds (sources): %zu\n", frames.size(),
                 train::source_folds(frames).size());
     for (const train::CvScore& score : result.cv) {

@@ -163,9 +163,9 @@ double jackknife_standard_error(const std::vector<Confusion>& fold_confusions);
 struct NoveltyOptions {
   double diagonal_shrinkage = 0.1;  ///< Sigma -> (1 - a) Sigma + a diag(Sigma)
   double ridge = 0.05;              ///< + ridge * I, in standardised units
-  double quantile = 0.995;          ///< of the out-of-fold distances
-  double margin = 2.0;              ///< threshold = quantile * margin
-  double range_margin_fraction = 0.5;  ///< z range widened by this share of its span
+  double quantile = 0.999;          ///< of the out-of-fold distances
+  double margin = 1.0;              ///< threshold = quantile * margin
+  double range_margin_fraction = 0.1;  ///< z range widened by this share of its span
   double range_margin_z = 2.0;         ///< and by this many standard deviations
 };
 
