@@ -83,6 +83,27 @@ with tempfile.TemporaryDirectory() as tmp:
         check("real clear recording %s: every complete frame clear" % name,
               called and all(c == "clear" for c in called), called)
 
+    # Issue 12: a recording unlike the training data (every intensity saturated at 255, as a
+    # sensor with another intensity scale) is not assessable, never a confident class.
+    raw = bytearray(open(einride, "rb").read())
+    for at in range(0, len(raw), 1206):
+        for block in range(12):
+            base = at + block * 100
+            if raw[base:base + 2] != b"\xff\xee":
+                continue
+            for k in range(32):
+                ret = base + 4 + 3 * k
+                if raw[ret] or raw[ret + 1]:  # a return: distance not 0
+                    raw[ret + 2] = 255
+    saturated = os.path.join(tmp, "einride_intensity255.bin")
+    open(saturated, "wb").write(bytes(raw))
+    got = [r for r in csv.DictReader(io.StringIO(run("classify", saturated).stdout))
+           if r["complete"] == "1"]
+    check("intensities all 255: every complete frame not assessable, confidence 0",
+          got and all(r["class"] == "not_assessable" and float(r["confidence"]) == 0.0 and
+                      r["mor_m"] == "" and r["rain_mm_h"] == "" for r in got),
+          [(r["class"], r["novelty_reason"], r["novelty_distance"]) for r in got])
+
     # Scenes the model has not seen (a seed outside the dataset spec), one per condition:
     # at most one wrong complete frame in six.
     for scene in ("inner_city", "roof_mount"):
