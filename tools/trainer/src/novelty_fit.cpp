@@ -64,13 +64,6 @@ double min_distance(const std::array<Gaussian, kClassCount>& gaussians, const Ve
   return best;
 }
 
-double quantile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const auto at = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size()))) - 1U;
-  return values[std::min(at, values.size() - 1U)];
-}
-
 }  // namespace
 
 std::array<std::int32_t, kFeatureCount> device_z(const LinearWeatherModel& model,
