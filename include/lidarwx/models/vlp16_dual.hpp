@@ -7,7 +7,7 @@
 namespace lidarwx::models {
 
 /// CRC-32 of the model file these tables come from.
-inline constexpr std::uint32_t kVlp16DualFileCrc = 0x8194E85AU;
+inline constexpr std::uint32_t kVlp16DualFileCrc = 0xF38A633CU;
 
 inline constexpr ModelIdentity kVlp16DualIdentity = {
     static_cast<SensorModel>(1), static_cast<vlp16::ReturnMode>(0x39),

@@ -7,7 +7,7 @@
 namespace lidarwx::models {
 
 /// CRC-32 of the model file these tables come from.
-inline constexpr std::uint32_t kVlp16StrongestFileCrc = 0x4458ECD0U;
+inline constexpr std::uint32_t kVlp16StrongestFileCrc = 0x394FDF16U;
 
 inline constexpr ModelIdentity kVlp16StrongestIdentity = {
     static_cast<SensorModel>(1), static_cast<vlp16::ReturnMode>(0x37),
