@@ -265,7 +265,8 @@ TEST(Dataset, TheSpecRebuildsTheSameBytesAndSplitsBySource) {
         << rel;
     ++files;
   }
-  EXPECT_EQ(files, 2U * (1U + 2U * 3U * 2U));  // frames.csv + (pcap + labels) per run, per mode
+  // sources.csv, and per mode frames.csv + (pcap + labels) per run
+  EXPECT_EQ(files, 1U + 2U * (1U + 2U * 3U * 2U));
   // Every frame row names its source's split: a source is never in both.
   std::istringstream table(slurp(dir.file("a") + "/dual/frames.csv"));
   std::string line;

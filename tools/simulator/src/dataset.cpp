@@ -113,6 +113,14 @@ bool spec_from_table(const toml::table& t, const std::string& path, DatasetSpec*
     }
   }
   if (s.conditions.empty()) return fail("conditions", "no condition");
+  if (!parse_randomisation(t, path, &s.randomisation, error)) return false;
+  for (const auto& [k, node] : t) {
+    static const char* const kKnown[] = {"name", "seed", "return_modes", "conditions",
+                                         "sources", "physics", "sensor"};
+    bool known = false;
+    for (const char* key : kKnown) known = known || k.str() == key;
+    if (!known) return fail(std::string(k.str()), "unknown key");
+  }
   const toml::array* sources = t["sources"].as_array();
   if (sources == nullptr || sources->empty()) return fail("sources", "missing");
   const fs::path base = fs::path(path).parent_path();
@@ -144,6 +152,22 @@ bool spec_from_table(const toml::table& t, const std::string& path, DatasetSpec*
       if (!valid_rpm(*rpm)) return fail(key + ".rpm", "must be within 300..1200");
       d.rpm = *rpm;
     }
+    if (const auto layout = (*src)["layout"].value<std::string>(); layout.has_value()) {
+      if (d.scene.empty()) return fail(key + ".layout", "only for a scene");
+      if (!parse_beam_layout(*layout, &d.layout)) {
+        return fail(key + ".layout", "unknown layout '" + *layout + "' (vlp16, hdl32e, hdl64e, vls128)");
+      }
+    }
+    d.sensor = (*src)["sensor"].value_or(
+        d.layout == BeamLayout::vlp16 ? std::string("vlp16")
+                                      : std::string(to_string(d.layout)) + "_resampled");
+    for (const auto& [sk, node] : *src) {
+      static const char* const kKnown[] = {"name",  "split", "recording", "scene",
+                                           "frames", "rpm",  "layout",    "sensor"};
+      bool known = false;
+      for (const char* k : kKnown) known = known || sk.str() == k;
+      if (!known) return fail(key + "." + std::string(sk.str()), "unknown key");
+    }
     for (const DatasetSource& other : s.sources) {
       if (other.name == d.name) return fail(key + ".name", "duplicate '" + d.name + "'");
     }
@@ -155,10 +179,53 @@ bool spec_from_table(const toml::table& t, const std::string& path, DatasetSpec*
 
 }  // namespace
 
+PhysicsVariant source_physics(const DatasetSpec& spec, const DatasetSource& source) {
+  return sample_physics(spec.randomisation, spec.seed, source.name);
+}
+
+SensorVariant source_sensor(const DatasetSpec& spec, const DatasetSource& source) {
+  SensorVariant v = sample_sensor(spec.randomisation, spec.seed, source.name);
+  v.layout = source.layout;
+  if (!source.recording.empty()) {
+    // A recording has its own mount: only the reported values can change.
+    v.mount_height_offset_m = 0.0;
+    v.pitch_deg = 0.0;
+  }
+  return v;
+}
+
+namespace {
+
+bool write_sources_csv(const DatasetSpec& spec, const std::string& out_dir, std::string* error) {
+  const std::string path = (fs::path(out_dir) / "sources.csv").string();
+  std::ofstream out(path);
+  out << "source,split,sensor," << variant_csv_header() << '\n';
+  for (const DatasetSource& source : spec.sources) {
+    out << source.name << ',' << source.split << ',' << source.sensor << ','
+        << variant_csv_row(source_physics(spec, source), source_sensor(spec, source)) << '\n';
+  }
+  out.close();
+  if (!out) {
+    *error = path + ": cannot write";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::string* error,
                    const std::function<void(std::size_t, std::size_t)>& progress) {
   const std::size_t total = spec.modes.size() * spec.sources.size() * spec.conditions.size();
   std::size_t done = 0;
+  {
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (ec || !write_sources_csv(spec, out_dir, error)) {
+      if (ec) *error = out_dir + ": " + ec.message();
+      return false;
+    }
+  }
   for (const vlp16::ReturnMode mode : spec.modes) {
     const fs::path mode_dir = fs::path(out_dir) / vlp16::to_string(mode);
     std::error_code ec;
@@ -173,7 +240,7 @@ bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::str
       *error = table + ": cannot write";
       return false;
     }
-    csv << "source,split,condition,mor_m,rain_mm_h,frame,complete,start_time";
+    csv << "source,split,sensor,condition,mor_m,rain_mm_h,frame,complete,start_time";
     for (std::size_t f = 0; f < kFeatureCount; ++f) {
       csv << ',' << feature_name(static_cast<Feature>(f));
     }
@@ -187,6 +254,8 @@ bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::str
         run.frames = source.frames;
         run.rpm = source.rpm;
         run.condition = condition;
+        run.physics = source_physics(spec, source);
+        run.sensor = source_sensor(spec, source);
         run.output_mode = mode;
         // Independent of the mode, so both modes see the same weather.
         run.seed = spec.seed ^ fnv1a(source.name + "/" + condition_tag(condition));
@@ -199,8 +268,8 @@ bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::str
         }
         for (const FrameResult& fr : result.frame_results) {
           char head[256];
-          std::snprintf(head, sizeof head, "%s,%s,%s,%g,%g,%u,%d,%.6f", source.name.c_str(),
-                        source.split.c_str(), to_string(condition.kind),
+          std::snprintf(head, sizeof head, "%s,%s,%s,%s,%g,%g,%u,%d,%.6f", source.name.c_str(),
+                        source.split.c_str(), source.sensor.c_str(), to_string(condition.kind),
                         condition.kind == WeatherCondition::Kind::fog ? condition.mor_m : 0.0,
                         condition.kind == WeatherCondition::Kind::rain ? condition.rain_mm_h : 0.0,
                         fr.info.index, fr.info.complete ? 1 : 0,

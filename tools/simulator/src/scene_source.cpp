@@ -61,6 +61,18 @@ bool validate(const SceneSourceConfig& c, std::string* error) {
   return reason == nullptr;
 }
 
+std::array<double, 9> mount_rotation(const SceneSourceConfig& config) {
+  const double cr = std::cos(config.roll_deg * kDegToRad);
+  const double sr = std::sin(config.roll_deg * kDegToRad);
+  const double cp = std::cos(config.pitch_deg * kDegToRad);
+  const double sp = std::sin(config.pitch_deg * kDegToRad);
+  const double cy = std::cos(config.yaw_deg * kDegToRad);
+  const double sy = std::sin(config.yaw_deg * kDegToRad);
+  return {cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+          sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+          -sp,     cp * sr,                cp * cr};
+}
+
 SceneSource::SceneSource(Scene scene, const SceneSourceConfig& config, std::uint32_t frames,
                          std::uint64_t seed)
     : scene_(std::move(scene)), config_(config), seed_(seed ^ kSeedSalt),
@@ -73,15 +85,7 @@ SceneSource::SceneSource(Scene scene, const SceneSourceConfig& config, std::uint
   const double rotation = static_cast<double>(frames) * 36000.0 + config.extra_cdeg;
   total_groups_ = static_cast<std::uint64_t>(std::ceil(rotation / cdeg_per_group_));
 
-  const double cr = std::cos(config.roll_deg * kDegToRad);
-  const double sr = std::sin(config.roll_deg * kDegToRad);
-  const double cp = std::cos(config.pitch_deg * kDegToRad);
-  const double sp = std::sin(config.pitch_deg * kDegToRad);
-  const double cy = std::cos(config.yaw_deg * kDegToRad);
-  const double sy = std::sin(config.yaw_deg * kDegToRad);
-  rotation_ = {cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-               sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-               -sp,     cp * sr,                cp * cr};
+  rotation_ = mount_rotation(config);
   const LaserGeometry& g = kVlp16Geometry;
   for (std::size_t k = 0; k < vlp16::kLasers; ++k) {
     const double el = g.elevation_cdeg[k] * 0.01 * kDegToRad;
@@ -175,7 +179,8 @@ std::unique_ptr<SceneSource> make_scene_source(const std::string& name, std::uin
   }
   Scene scene = Scene::generate(type, seed);
   SceneSourceConfig mounted = config;
-  mounted.mount_height_m = scene.info().mount_height_m;  // the scenario's own mount
+  // The scenario's own mount, moved by the sensor variant's offset.
+  mounted.mount_height_m = scene.info().mount_height_m + config.mount_height_offset_m;
   return std::make_unique<SceneSource>(std::move(scene), mounted, frames, seed);
 }
 

@@ -10,6 +10,7 @@
 #include "lidarwx/sim/packet_writer.hpp"
 #include "lidarwx/sim/pcap_writer.hpp"
 #include "lidarwx/sim/recording_source.hpp"
+#include "lidarwx/sim/resampled_scene_source.hpp"
 #include "lidarwx/sim/scene_source.hpp"
 
 namespace lidarwx::sim {
@@ -98,6 +99,10 @@ bool validate(const SimulationSpec& spec, std::string* error) {
       return false;
     }
   }
+  if (!spec.input_path.empty() && spec.sensor.layout != BeamLayout::vlp16) {
+    *error = "sensor layout: another beam layout is only for a generated scene";
+    return false;
+  }
   if (spec.condition.kind == WeatherCondition::Kind::fog &&
       !(spec.condition.mor_m > 0.0 && std::isfinite(spec.condition.mor_m))) {
     *error = "--fog: the MOR must be a positive number of metres";
@@ -119,7 +124,9 @@ bool simulate(const SimulationSpec& spec, SimulationResult* result, std::string*
   *result = SimulationResult{};
   RecordingSource recording;
   std::unique_ptr<SceneSource> scene;
+  std::unique_ptr<ResampledSceneSource> resampled;
   std::uint8_t product = static_cast<std::uint8_t>(vlp16::ProductId::vlp16);
+  const WeatherModel weather(spec.condition, spec.physics);
   if (!spec.input_path.empty()) {
     if (!recording.open(spec.input_path, spec.capture, SensorModel::unknown, error)) {
       return false;
@@ -128,8 +135,18 @@ bool simulate(const SimulationSpec& spec, SimulationResult* result, std::string*
   } else {
     SceneSourceConfig config;
     config.rpm = spec.rpm;
+    config.optics = spec.physics.optics();
+    config.mount_height_offset_m = spec.sensor.mount_height_offset_m;
+    config.pitch_deg = spec.sensor.pitch_deg;
     scene = make_scene_source(spec.scene, spec.frames,
                               spec.scene_seed != 0 ? spec.scene_seed : spec.seed, config);
+    if (spec.sensor.layout != BeamLayout::vlp16) {
+      // The same scene and mount, ray-cast by the other sensor, weather in its geometry.
+      resampled = std::make_unique<ResampledSceneSource>(
+          scene->scene(), spec.sensor.layout, scene->config(), spec.frames,
+          spec.scene_seed != 0 ? spec.scene_seed : spec.seed, weather, spec.seed);
+      scene.reset();
+    }
   }
   PcapWriter pcap;
   if (!pcap.open(spec.output_path, error)) {
@@ -139,21 +156,26 @@ bool simulate(const SimulationSpec& spec, SimulationResult* result, std::string*
                       [&pcap](const std::uint8_t* p, std::size_t n, double t) {
                         return pcap.write(p, n, t);
                       });
-  const WeatherModel weather(spec.condition);
   FiringGroup group;
   double first_time = 0.0;
   double last_time = 0.0;
   const double expected_groups = scene ? static_cast<double>(scene->total_groups()) : 0.0;
   for (;;) {
-    const bool more = scene ? scene->next(group) : recording.next(group);
+    const bool more = resampled ? resampled->next(group)
+                      : scene   ? scene->next(group)
+                                : recording.next(group);
     if (!more) {
       break;
     }
-    if (spec.condition.kind != WeatherCondition::Kind::clear) {  // clear changes nothing
+    // clear changes nothing; a resampled scene has its weather already
+    if (spec.condition.kind != WeatherCondition::Kind::clear && !resampled) {
       for (std::size_t k = 0; k < group.firings.size(); ++k) {
         Rng rng(spec.seed, result->groups * group.firings.size() + k);
         weather.apply(group.firings[k], rng);
       }
+    }
+    for (Firing& f : group.firings) {
+      spec.sensor.apply(f);
     }
     if (!writer.add(group)) {
       *error = spec.output_path + ": write failed";

@@ -18,7 +18,6 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kSpeedOfLight_m_s = 299792458.0;
 
 // ---- fog (Hahner et al. 2021 soft-target model) --------------------------------------
-constexpr double kFogBackscatterTimesMor = 0.046;  ///< beta = 0.046 / MOR, 1/(m sr)
 constexpr double kPulseHalfPowerWidth_s = 20e-9;   ///< tau_H
 /// Half the pulse length in range: the sin^2 pulse lasts 2 tau_H, i.e. c tau_H in range.
 constexpr double kPulseHalfLength_m = kSpeedOfLight_m_s * kPulseHalfPowerWidth_s / 2.0;
@@ -32,14 +31,12 @@ constexpr double kFogTableEnd_m = 60.0;
 constexpr std::size_t kFogQuantiles = 4096;  ///< inverse-CDF table of the fog echo range
 
 // ---- rain ---------------------------------------------------------------------------
+// Marshall-Palmer; PhysicsVariant scales N0 and Lambda.
 constexpr double kMarshallPalmerN0 = 8000.0;  ///< m^-3 mm^-1
 constexpr double kMarshallPalmerA = 4.1;      ///< Lambda = 4.1 R^-0.21 mm^-1
 constexpr double kMarshallPalmerB = -0.21;
 constexpr double kDropMinDiameter_mm = 0.3;  ///< smaller drops are never detectable
 constexpr double kDropMaxDiameter_mm = 6.0;  ///< larger drops break up
-/// Equivalent Lambertian reflectivity of a drop over its geometric cross-section
-/// (backscatter of a water sphere, lidar ratio ~19 sr): 2 pi / 19.
-constexpr double kDropReflectivity = 0.33;
 // VLP-16 beam, datasheet-order values: exit aperture (full width) and full divergence.
 constexpr double kApertureH_mm = 12.7;
 constexpr double kApertureV_mm = 9.0;
@@ -53,8 +50,7 @@ constexpr double kRainTableEnd_m = 60.0;
 constexpr double kRainCandidateMinProbability = 1e-7;
 constexpr unsigned kMaxProposedDrops = 64;
 constexpr std::size_t kRainGuideSize = 4096;  ///< guide table for sampling a cell
-// Wet road: intensity factor 1 - 0.5 min(1, R / 20 mm/h).
-constexpr double kWetGroundMaxLoss = 0.5;
+// Wet road: intensity factor 1 - max_loss min(1, R / 20 mm/h).
 constexpr double kWetGroundSaturation_mm_h = 20.0;
 
 // ---- detection ------------------------------------------------------------------------
@@ -90,17 +86,19 @@ double detection_probability(const SensorOptics& o, double intensity, double ran
   return normal_cdf(std::log(s / thr) / o.noise_sigma);
 }
 
-/// Beam cross-section (ellipse of the full widths), mm^2.
-double beam_area_mm2(double range_m) {
-  return kPi / 4.0 * (kApertureH_mm + kDivergenceH_mrad * range_m) *
-         (kApertureV_mm + kDivergenceV_mrad * range_m);
+/// Beam cross-section (ellipse of the full widths), mm^2; divergence scaled by `div`.
+double beam_area_mm2(double range_m, double div) {
+  return kPi / 4.0 * (kApertureH_mm + div * kDivergenceH_mrad * range_m) *
+         (kApertureV_mm + div * kDivergenceV_mrad * range_m);
 }
 
 /// Integral of the beam cross-section over [r0, r1], mm^2 m.
-double beam_volume_mm2_m(double r0, double r1) {
+double beam_volume_mm2_m(double r0, double r1, double div) {
+  const double dh = div * kDivergenceH_mrad;
+  const double dv = div * kDivergenceV_mrad;
   const double c0 = kApertureH_mm * kApertureV_mm;
-  const double c1 = kApertureH_mm * kDivergenceV_mrad + kApertureV_mm * kDivergenceH_mrad;
-  const double c2 = kDivergenceH_mrad * kDivergenceV_mrad;
+  const double c1 = kApertureH_mm * dv + kApertureV_mm * dh;
+  const double c2 = dh * dv;
   auto primitive = [&](double r) { return c0 * r + c1 * r * r / 2.0 + c2 * r * r * r / 3.0; };
   return kPi / 4.0 * (primitive(r1) - primitive(r0));
 }
@@ -121,6 +119,7 @@ struct Drop {
 
 struct WeatherModel::Tables {
   SensorOptics optics;
+  PhysicsVariant physics;
   double inv_sigma = 0.0;
 
   // Hard-echo survival: margins on signal / threshold, and a Phi table.
@@ -163,8 +162,22 @@ struct WeatherModel::Tables {
     return phi[i] + frac * (phi[i + 1] - phi[i]);
   }
 
-  /// exp(log_factor) for log_factor = -2 alpha R.
+  /// ln of the two-way transmission to range R: -2 alpha R, less beyond the onset depth
+  /// when the variant has multiple forward scattering.
+  double log_transmission(double range_m) const {
+    const double depth = alpha * range_m;
+    const double m = physics.forward_scatter_reduction;
+    if (m > 0.0 && depth > kForwardScatterOnsetDepth) {
+      return -2.0 * (kForwardScatterOnsetDepth + (depth - kForwardScatterOnsetDepth) * (1.0 - m));
+    }
+    return -2.0 * depth;
+  }
+
+  /// exp(log_factor) for log_factor = log_transmission(R).
   double attenuation(double range_m, double log_factor) const {
+    if (physics.forward_scatter_reduction > 0.0) {
+      return std::exp(log_factor);
+    }
     const double pos = range_m / atten_step_m;
     if (!(pos >= 0.0) || pos >= static_cast<double>(atten.size())) {
       return std::exp(log_factor);
@@ -255,7 +268,7 @@ struct WeatherModel::Tables {
   }
 
   void build_fog(double mor_m) {
-    const double beta = kFogBackscatterTimesMor / mor_m;
+    const double beta = physics.fog_backscatter_times_mor / mor_m;
     const double h = kPulseHalfLength_m;
     const double kappa = kPi / h;
     // Channel times target: g(R) = beta xi(R) exp(-2 alpha R) / R^2 on a fine grid, with
@@ -269,7 +282,7 @@ struct WeatherModel::Tables {
     for (std::size_t j = 0; j < n; ++j) {
       const double r = r_start + (static_cast<double>(j) + 0.5) * kFogGridStep_m;
       const double g =
-          beta * optics.overlap(r) * std::exp(-2.0 * alpha * r) / (r * r) * kFogGridStep_m;
+          beta * optics.overlap(r) * std::exp(log_transmission(r)) / (r * r) * kFogGridStep_m;
       s0[j + 1] = s0[j] + g;
       sc[j + 1] = sc[j] + g * std::cos(kappa * r);
       ss[j + 1] = ss[j] + g * std::sin(kappa * r);
@@ -341,7 +354,11 @@ struct WeatherModel::Tables {
   }
 
   void build_rain(double rate_mm_h) {
-    const double lambda = kMarshallPalmerA * std::pow(rate_mm_h, kMarshallPalmerB);
+    const double lambda = physics.marshall_palmer_lambda_factor * kMarshallPalmerA *
+                          std::pow(rate_mm_h, kMarshallPalmerB);
+    const double n0 = physics.marshall_palmer_n0_factor * kMarshallPalmerN0;
+    const double div = physics.beam_divergence_factor;
+    const double rho = physics.drop_reflectivity;
     rain_lambda_per_mm = lambda;
     rain_cell_mass = -std::expm1(-lambda * kRainCellDiameter_mm);
     const double r0 = optics.overlap_start_m;
@@ -354,7 +371,7 @@ struct WeatherModel::Tables {
     for (std::size_t ir = 0; ir < nr; ++ir) {
       const double r_lo = r0 + static_cast<double>(ir) * kRainCellRange_m;
       const double r_hi = std::min(r_end, r_lo + kRainCellRange_m);
-      const double volume_m3 = beam_volume_mm2_m(r_lo, r_hi) * 1e-6;
+      const double volume_m3 = beam_volume_mm2_m(r_lo, r_hi, div) * 1e-6;
       const double thr = optics.threshold(r_lo);
       bool any = false;
       // Largest drops first: the detection bound falls with the diameter.
@@ -363,8 +380,8 @@ struct WeatherModel::Tables {
         const double d_hi = d_lo + kRainCellDiameter_mm;
         // Most favourable corner: largest drop, narrowest beam, lowest threshold, fullest
         // overlap.
-        const double best = 100.0 * kDropReflectivity *
-                            std::min(1.0, kPi / 4.0 * d_hi * d_hi / beam_area_mm2(r_lo)) *
+        const double best = 100.0 * rho *
+                            std::min(1.0, kPi / 4.0 * d_hi * d_hi / beam_area_mm2(r_lo, div)) *
                             optics.overlap(r_hi);
         const double p_best =
             inv_sigma > 0.0 ? (best > 0.0 ? normal_cdf(std::log(best / thr) * inv_sigma) : 0.0)
@@ -374,12 +391,12 @@ struct WeatherModel::Tables {
         }
         any = true;
         const double per_m3 =
-            kMarshallPalmerN0 / lambda * (std::exp(-lambda * d_lo) - std::exp(-lambda * d_hi));
+            n0 / lambda * (std::exp(-lambda * d_lo) - std::exp(-lambda * d_hi));
         const double mean = per_m3 * volume_m3;
         const double d_mid = 0.5 * (d_lo + d_hi);
         const double r_mid = 0.5 * (r_lo + r_hi);
-        const double i_mid = 100.0 * kDropReflectivity *
-                             std::min(1.0, kPi / 4.0 * d_mid * d_mid / beam_area_mm2(r_mid));
+        const double i_mid = 100.0 * rho *
+                             std::min(1.0, kPi / 4.0 * d_mid * d_mid / beam_area_mm2(r_mid, div));
         echoes += mean * detection_probability(optics, i_mid, r_mid);
         // Thinned proposal: drops are proposed at rate mean * p_best and accepted with
         // p / p_best, so detected drops arrive at rate mean * p.
@@ -404,7 +421,7 @@ struct WeatherModel::Tables {
       cell_guide[k] = static_cast<std::uint32_t>(c);
     }
     rain_echo_rate = echoes;
-    const double loss = kWetGroundMaxLoss * std::min(1.0, rate_mm_h / kWetGroundSaturation_mm_h);
+    const double loss = physics.wet_ground_max_loss * std::min(1.0, rate_mm_h / kWetGroundSaturation_mm_h);
     wet_factor = 1.0 - loss;
     log_wet_factor = std::log1p(-loss);
   }
@@ -423,9 +440,17 @@ WeatherModel::WeatherModel(const WeatherCondition& condition)
     : WeatherModel(condition, SensorOptics{}) {}
 
 WeatherModel::WeatherModel(const WeatherCondition& condition, const SensorOptics& optics)
+    : WeatherModel(condition, optics, PhysicsVariant{}) {}
+
+WeatherModel::WeatherModel(const WeatherCondition& condition, const PhysicsVariant& physics)
+    : WeatherModel(condition, physics.optics(), physics) {}
+
+WeatherModel::WeatherModel(const WeatherCondition& condition, const SensorOptics& optics,
+                           const PhysicsVariant& physics)
     : condition_(condition) {
   auto tables = std::make_shared<Tables>();
   tables->optics = optics;
+  tables->physics = physics;
   switch (condition.kind) {
     case WeatherCondition::Kind::clear: tables->build_detection(0.0); break;
     case WeatherCondition::Kind::fog:
@@ -433,7 +458,7 @@ WeatherModel::WeatherModel(const WeatherCondition& condition, const SensorOptics
         throw std::invalid_argument("fog: the MOR must be a positive finite number of metres");
       }
       // WMO MOR: 5 % transmission, alpha = ln 20 / MOR; taken as valid at 905 nm.
-      alpha_ = std::log(20.0) / condition.mor_m;
+      alpha_ = physics.extinction_factor * std::log(20.0) / condition.mor_m;
       tables->build_detection(alpha_);
       tables->build_fog(condition.mor_m);
       break;
@@ -442,10 +467,12 @@ WeatherModel::WeatherModel(const WeatherCondition& condition, const SensorOptics
         throw std::invalid_argument("rain: the rate must be a non-negative finite number of mm/h");
       }
       if (condition.rain_mm_h > 0.0) {
-        const double lambda = kMarshallPalmerA * std::pow(condition.rain_mm_h, kMarshallPalmerB);
+        const double lambda = physics.marshall_palmer_lambda_factor * kMarshallPalmerA *
+                              std::pow(condition.rain_mm_h, kMarshallPalmerB);
         // Geometric optics, extinction efficiency 2, Marshall-Palmer drops:
         // alpha = 2 * int (pi D^2 / 4) N0 exp(-Lambda D) dD = pi N0 / Lambda^3 (mm^2 m^-3).
-        alpha_ = kPi * kMarshallPalmerN0 / (lambda * lambda * lambda) * 1e-6;
+        alpha_ = kPi * physics.marshall_palmer_n0_factor * kMarshallPalmerN0 /
+                 (lambda * lambda * lambda) * 1e-6;
         tables->build_detection(alpha_);
         tables->build_rain(condition.rain_mm_h);
       }
@@ -496,7 +523,7 @@ void WeatherModel::apply_fog(Firing& firing, Rng& rng) const {
   for (std::uint8_t i = 0; i < before; ++i) {
     SimEcho e = firing.echoes[i];
     nearest = std::min(nearest, e.range_m);
-    const double log_factor = -2.0 * alpha_ * e.range_m;
+    const double log_factor = t.log_transmission(e.range_m);
     const double factor = t.attenuation(e.range_m, log_factor);
     if (t.keep(e.intensity, e.range_m, factor, log_factor, rng)) {
       e.intensity *= factor;
@@ -565,8 +592,9 @@ void WeatherModel::apply_rain(Firing& firing, Rng& rng) const {
     if (r > nearest - kMergeSeparation_m || r <= o.overlap_start_m || r > o.max_range_m) {
       continue;  // behind (or merged with) the first hard target: not a separate return
     }
-    const double covered = std::min(1.0, (kPi / 4.0 * d_mm * d_mm) / beam_area_mm2(r));
-    const double intensity = 100.0 * kDropReflectivity * covered;
+    const double covered =
+        std::min(1.0, (kPi / 4.0 * d_mm * d_mm) / beam_area_mm2(r, t.physics.beam_divergence_factor));
+    const double intensity = 100.0 * t.physics.drop_reflectivity * covered;
     if (!(accept * cell.best_probability < detection_probability(o, intensity, r))) {
       continue;
     }
@@ -589,7 +617,7 @@ void WeatherModel::apply_rain(Firing& firing, Rng& rng) const {
   std::uint8_t kept = 0;
   for (std::uint8_t i = 0; i < before; ++i) {
     SimEcho e = firing.echoes[i];
-    double log_factor = -2.0 * alpha_ * e.range_m;
+    double log_factor = t.log_transmission(e.range_m);
     double factor = t.attenuation(e.range_m, log_factor);
     if (e.ground) {
       factor *= t.wet_factor;

@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "lidarwx/sim/dataset_randomisation.hpp"
 #include "lidarwx/sim/weather.hpp"
 #include "lidarwx/vlp16_packet.hpp"
 
@@ -25,6 +26,11 @@ struct DatasetSource {
   std::uint32_t frames = 0;
   double rpm = 600.0;     ///< scenes only: 300..1200 (5..20 Hz)
   std::string split;      ///< "train" or "test"
+  /// Scenes only: the sensor whose beams ray-cast the scene before resampling to VLP-16.
+  BeamLayout layout = BeamLayout::vlp16;
+  /// Sensor group for leave-one-sensor-out scores (frames.csv column `sensor`): by default
+  /// "vlp16", or "<layout>_resampled" for another layout.
+  std::string sensor;
 };
 
 struct DatasetSpec {
@@ -33,6 +39,8 @@ struct DatasetSpec {
   std::vector<vlp16::ReturnMode> modes;
   std::vector<WeatherCondition> conditions;
   std::vector<DatasetSource> sources;
+  /// [physics] and [sensor]: empty = every source in the default variants.
+  Randomisation randomisation;
 };
 
 /// Parses a spec; relative recording paths are resolved against the spec's folder.
@@ -45,7 +53,11 @@ bool parse_dataset_spec(std::string_view text, const std::string& path, DatasetS
 /// "clear", "fog_mor30", "rain_15mmh": the file-name form of a condition.
 std::string condition_tag(const WeatherCondition& c);
 
-/// Builds everything under out_dir. progress(done, total) after each simulation.
+/// The variants a source of this spec is simulated in.
+PhysicsVariant source_physics(const DatasetSpec& spec, const DatasetSource& source);
+SensorVariant source_sensor(const DatasetSpec& spec, const DatasetSource& source);
+
+/// Builds everything under out_dir (and out_dir/sources.csv: each source's variants). progress(done, total) after each simulation.
 bool build_dataset(const DatasetSpec& spec, const std::string& out_dir, std::string* error,
                    const std::function<void(std::size_t, std::size_t)>& progress = {});
 

@@ -27,6 +27,8 @@ struct SceneSourceConfig {
   double roll_deg = 0.0;
   double pitch_deg = 0.0;
   double yaw_deg = 0.0;
+  /// make_scene_source only: added to the scenario's own mount height.
+  double mount_height_offset_m = 0.0;
   double rpm = 600.0;  ///< 300..1200 on the real sensor; 600 = 10 Hz
   /// Azimuth of the first group. The default lies 1 degree before the pipeline's default
   /// frame cut (18000), so the stream holds only a sliver before the first cut.
@@ -47,6 +49,8 @@ struct SceneSourceConfig {
 
 /// False with a one-line *error when the configuration is unusable.
 bool validate(const SceneSourceConfig& config, std::string* error);
+/// Row-major sensor-to-world rotation of the mount (yaw * pitch * roll).
+std::array<double, 9> mount_rotation(const SceneSourceConfig& config);
 
 class SceneSource {
  public:

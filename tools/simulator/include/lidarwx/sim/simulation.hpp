@@ -10,6 +10,8 @@
 #include "lidarwx/linux/capture_reader.hpp"
 #include "lidarwx/sensor_pipeline.hpp"
 #include "lidarwx/sim/firing.hpp"
+#include "lidarwx/sim/physics_variant.hpp"
+#include "lidarwx/sim/sensor_variant.hpp"
 #include "lidarwx/sim/weather.hpp"
 #include "lidarwx/vlp16_packet.hpp"
 
@@ -21,6 +23,11 @@ struct SimulationSpec {
   std::uint32_t frames = 0;      ///< scene revolutions to generate
   double rpm = 600.0;            ///< scene spin rate, 300..1200 (a recording keeps its own)
   WeatherCondition condition{};
+  /// The weather physics and the receiver (also the scene's clear-air detection).
+  PhysicsVariant physics{};
+  /// Intensity calibration, minimum range, mount and beam layout (the layout and mount
+  /// for scenes only). The defaults change nothing.
+  SensorVariant sensor{};
   vlp16::ReturnMode output_mode = vlp16::ReturnMode::dual;
   std::uint64_t seed = 1;        ///< weather draws (and the scene, unless scene_seed is set)
   /// Scene generation seed; 0 = use `seed`. A dataset keeps one scene across conditions.

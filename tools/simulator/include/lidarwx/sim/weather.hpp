@@ -8,6 +8,7 @@
 #include <string>
 
 #include "lidarwx/sim/firing.hpp"
+#include "lidarwx/sim/physics_variant.hpp"
 #include "lidarwx/sim/rng.hpp"
 #include "lidarwx/sim/sensor_optics.hpp"
 
@@ -36,6 +37,11 @@ class WeatherModel {
   explicit WeatherModel(const WeatherCondition& condition);
   /// The same with a receiver other than the default SensorOptics.
   WeatherModel(const WeatherCondition& condition, const SensorOptics& optics);
+  /// The same in one physics variant (its receiver: physics.optics()).
+  WeatherModel(const WeatherCondition& condition, const PhysicsVariant& physics);
+  /// A receiver and a physics variant given separately (the variant's weather fields only).
+  WeatherModel(const WeatherCondition& condition, const SensorOptics& optics,
+               const PhysicsVariant& physics);
 
   /// Changes one firing in place: attenuates every echo's intensity along its two-way
   /// path, removes echoes that fall below the detection threshold, and adds fog
