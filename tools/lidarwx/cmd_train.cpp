@@ -21,6 +21,7 @@ Command add_train_command(CLI::App& app) {
     std::string out;
     std::string classifier = "svm";
     std::string features = "best";
+    std::string group_by;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -43,6 +44,11 @@ Command add_train_command(CLI::App& app) {
                   "cross-validated; the counts unless all is more than one standard error better)")
       ->check(CLI::IsMember({"all", "isolated", "best"}))
       ->capture_default_str();
+  cmd->add_option("--group-by", a->group_by,
+                  "sensor: also print leave-one-sensor-out scores (the chosen classifier, "
+                  "features and C refitted on every sensor group of both splits but one, "
+                  "scored on the group held out)")
+      ->check(CLI::IsMember({"sensor"}));
   return [a]() {
     std::vector<train::Frame> frames;
     std::string error;
@@ -51,6 +57,7 @@ Command add_train_command(CLI::App& app) {
       std::fprintf(stderr, "lidarwx train: %s\n", error.c_str());
       return 1;
     }
+    const std::vector<train::Frame> all_frames = frames;
     frames = train::select_split(frames, "train");
     if (frames.empty()) {
       std::fprintf(stderr, "lidarwx train: %s: no complete training frames\n", csv.c_str());
@@ -80,6 +87,19 @@ Command add_train_command(CLI::App& app) {
     const train::EvalResult check = train::evaluate(result.device, frames, &result.float_model);
     std::printf("training frames: fixed-point vs double decision agreement %zu/%zu, "
                 "mean IoU %.4f\n", check.agreement, check.frames, check.device.mean_iou());
+    if (a->group_by == "sensor") {
+      std::printf("leave-one-sensor-out (train on the other groups, both splits):\n");
+      std::printf("%-22s %8s %8s %9s %8s %8s %8s\n", "held-out sensor", "frames", "trained",
+                  "mean IoU", "TPR clr", "TPR rain", "TPR fog");
+      for (const train::GroupHoldout& g : train::leave_one_sensor_out(
+               all_frames, result.classifier, result.cost, result.features)) {
+        std::size_t n = 0;
+        for (std::size_t c = 0; c < kClassCount; ++c) n += g.confusion.samples(c);
+        std::printf("%-22s %8zu %8zu %9.4f %8.4f %8.4f %8.4f\n", g.group.c_str(), n,
+                    g.train_frames, g.confusion.mean_iou(), g.confusion.tpr(0),
+                    g.confusion.tpr(1), g.confusion.tpr(2));
+      }
+    }
     if (!train::write_model_file(a->out, result.device,
                                  train::training_identity(parse_model_mode(a->mode)), &error)) {
       std::fprintf(stderr, "lidarwx train: %s\n", error.c_str());

@@ -61,7 +61,8 @@ bool read_frames(std::istream& in, const std::string& path, std::vector<Frame>* 
   };
   const long source = column("source"), split = column("split"), condition = column("condition"),
              complete = column("complete"), mask = column("valid_mask"),
-             mor = column("mor_m"), rain = column("rain_mm_h");
+             mor = column("mor_m"), rain = column("rain_mm_h"),
+             sensor = column("sensor");  // optional: datasets before sensor randomisation
   std::array<long, kFeatureCount> feature{};
   bool ok = source >= 0 && split >= 0 && condition >= 0 && complete >= 0 && mask >= 0;
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
@@ -88,6 +89,9 @@ bool read_frames(std::istream& in, const std::string& path, std::vector<Frame>* 
     Frame frame;
     frame.source = cell(source);
     frame.split = cell(split);
+    if (sensor >= 0) {
+      frame.sensor = cell(sensor);
+    }
     if (!parse_class(cell(condition), &frame.cls)) {
       *error = path + ": line " + std::to_string(row) + ": unknown condition " + cell(condition);
       return false;

@@ -26,6 +26,8 @@ struct Frame {
   WeatherClass cls = WeatherClass::clear;
   double mor_m = 0.0;      ///< fog frames: the simulated meteorological optical range
   double rain_mm_h = 0.0;  ///< rain frames: the simulated rain rate
+  /// Sensor group of the source (frames.csv column `sensor`; "vlp16" when absent).
+  std::string sensor = "vlp16";
   FeatureVector features{};
 };
 
@@ -208,6 +210,18 @@ struct EvalResult {
   };
   std::vector<GroupResult> groups;
 };
+/// One group held out: a model trained on every other group's frames, scored on its own.
+struct GroupHoldout {
+  std::string group;
+  std::size_t train_frames = 0;
+  Confusion confusion;  ///< on the held-out group's frames (double-precision decisions)
+};
+/// Leave-one-sensor-out: per sensor group (first-seen order), the classifier of `family`
+/// (svm or softmax) with cost C on `set`, fitted on the frames of all other groups.
+/// Groups with no other group to train on are left out.
+std::vector<GroupHoldout> leave_one_sensor_out(const std::vector<Frame>& frames,
+                                               Classifier family, double cost, FeatureSet set);
+
 /// Device-path evaluation; `reference` (may be null) gives the float agreement.
 EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& frames,
                     const FloatModel* reference);
