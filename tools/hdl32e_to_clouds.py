@@ -5,6 +5,11 @@ them with the HDL-32E's own geometry (32 lasers, -30.67..+10.67 deg in 4/3 deg s
 vertical offsets; 12 blocks of 32 records per 1206-byte packet; distance in 2 mm units).
 
 Usage: hdl32e_to_clouds.py RECORDING.pcap OUT_DIR [--cut-azimuth DEG] [--partial]
+                          [--calibration VELODYNE.yaml]
+--calibration reads another 32-laser Velodyne with the same packet layout (e.g. a VLP-32C,
+product 0x28) from a Velodyne calibration file: per laser vert_correction and
+rot_correction (radians; azimuth = block azimuth - rot_correction), and
+distance_resolution (m).
 Writes OUT_DIR/000000.csv ... (columns x,y,z,intensity,ring; metres, REP-103 axes, the
 Velodyne azimuth clockwise from +x) for every revolution from cut to cut; --partial keeps the
 incomplete first and last revolutions too. Prints one line: revolutions and points written.
@@ -43,37 +48,61 @@ def udp_payload(frame):
     return frame[udp + 8:]
 
 
-def hdl32e_points(path):
+def read_calibration(path):
+    """(elevations deg, azimuth corrections deg, distance resolution m) of a Velodyne
+    calibration YAML (the flat form ROS drivers and nebula use)."""
+    lasers, resolution = {}, 0.002
+    current = {}
+    with open(path) as f:
+        for line in f:
+            key, _, value = line.strip().strip("{},").partition(":")
+            key, value = key.strip(), value.strip().rstrip(",")
+            if key in ("vert_correction", "rot_correction", "laser_id"):
+                current[key] = float(value)
+                if {"vert_correction", "rot_correction", "laser_id"} <= current.keys():
+                    lasers[int(current["laser_id"])] = current
+                    current = {}
+            elif key == "distance_resolution":
+                resolution = float(value)
+    if sorted(lasers) != list(range(32)):
+        raise ValueError(f"{path}: expected lasers 0..31, found {len(lasers)}")
+    return ([math.degrees(lasers[i]["vert_correction"]) for i in range(32)],
+            [math.degrees(lasers[i]["rot_correction"]) for i in range(32)], resolution)
+
+
+def hdl32e_points(path, calibration=None):
     """Yields (block azimuth deg, [(x, y, z, intensity, ring)]) for every firing in order."""
+    elevation, rotation, resolution = (
+        calibration if calibration else (HDL32E_ELEVATION, [0.0] * 32, 0.002))
     _, records = read_pcap(path)
     for _, frame in records:
         payload = udp_payload(frame)
         if payload is None or len(payload) != 1206:
             continue  # position packets (554-byte frames) and anything else
-        if payload[1205] != HDL32E_PRODUCT:
+        if calibration is None and payload[1205] != HDL32E_PRODUCT:
             raise ValueError(f"{path}: product byte 0x{payload[1205]:02x} is not an HDL-32E")
         for b in range(12):
             flag, az_cdeg = struct.unpack_from("<HH", payload, 100 * b)
             if flag != 0xEEFF or az_cdeg >= 36000:
                 continue
-            az = math.radians(az_cdeg / 100.0)
             points = []
             for ring in range(32):
                 raw, intensity = struct.unpack_from("<HB", payload, 100 * b + 4 + 3 * ring)
                 if raw == 0:
                     continue
-                r = raw * 0.002
-                el = math.radians(HDL32E_ELEVATION[ring])
+                r = raw * resolution
+                el = math.radians(elevation[ring])
+                az = math.radians(az_cdeg / 100.0 - rotation[ring])
                 rho = r * math.cos(el)
                 points.append((rho * math.cos(az), -rho * math.sin(az), r * math.sin(el),
                                intensity, ring))
             yield az_cdeg / 100.0, points
 
 
-def revolutions(path, cut_deg=180.0, partial=False):
+def revolutions(path, cut_deg=180.0, partial=False, calibration=None):
     """Lists of points, one per revolution from cut to cut (and the partial ends if asked)."""
     current, out, seen_cut, previous = [], [], False, None
-    for az, points in hdl32e_points(path):
+    for az, points in hdl32e_points(path, calibration):
         rel = (az - cut_deg) % 360.0
         if previous is not None and rel < previous - 180.0:  # crossed the cut
             if seen_cut or partial:
@@ -92,9 +121,11 @@ def main():
     parser.add_argument("out_dir")
     parser.add_argument("--cut-azimuth", type=float, default=180.0)
     parser.add_argument("--partial", action="store_true")
+    parser.add_argument("--calibration")
     args = parser.parse_args()
     try:
-        clouds = revolutions(args.recording, args.cut_azimuth, args.partial)
+        calibration = read_calibration(args.calibration) if args.calibration else None
+        clouds = revolutions(args.recording, args.cut_azimuth, args.partial, calibration)
     except (OSError, ValueError, struct.error) as e:
         print(f"hdl32e_to_clouds: {e}", file=sys.stderr)
         return 1

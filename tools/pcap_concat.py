@@ -19,17 +19,20 @@ HOUR_US = 3600 * 1000000
 
 
 def read_pcap(path):
-    """(header bytes, [(t_us, frame bytes)]); only the classic microsecond format."""
+    """(header bytes, [(t_us, frame bytes)]); classic little-endian pcap, microsecond or
+    nanosecond stamps (a nanosecond file's header is returned with the microsecond magic, as
+    its stamps are converted)."""
     data = open(path, "rb").read()
     magic = struct.unpack("<I", data[:4])[0]
-    if magic != 0xA1B2C3D4:
-        raise ValueError(f"{path}: not a little-endian microsecond pcap")
-    header = data[:24]
+    if magic not in (0xA1B2C3D4, 0xA1B23C4D):
+        raise ValueError(f"{path}: not a little-endian classic pcap")
+    divisor = 1000 if magic == 0xA1B23C4D else 1
+    header = struct.pack("<I", 0xA1B2C3D4) + data[4:24]
     records = []
     at = 24
     while at + 16 <= len(data):
-        sec, usec, incl, _orig = struct.unpack("<IIII", data[at:at + 16])
-        records.append((sec * 1000000 + usec, data[at + 16:at + 16 + incl]))
+        sec, frac, incl, _orig = struct.unpack("<IIII", data[at:at + 16])
+        records.append((sec * 1000000 + frac // divisor, data[at + 16:at + 16 + incl]))
         at += 16 + incl
     return header, records
 
