@@ -12,7 +12,7 @@ bin=$(realpath "$1")
 out=$2
 root=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out"
-"$bin" dataset build "$root/tools/datasets/weather_v1.toml" --out "$out/dataset" > /dev/null 2>&1
+"$bin" dataset build "$root/tools/datasets/weather_v2.toml" --out "$out/dataset" > /dev/null 2>&1
 # The two trainings are independent: run them side by side (each is single-threaded).
 # Feature sets (docs/model-card.md, "Training"): dual lets cross-validation choose (it
 # chooses the isolated-return counts); strongest keeps all 34, because a strongest model on
