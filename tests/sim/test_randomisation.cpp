@@ -284,3 +284,28 @@ TEST(ResampledScene, A64BeamSceneGivesVlp16PacketsThatDecode) {
 
 }  // namespace
 }  // namespace lidarwx::sim
+
+namespace lidarwx::sim {
+namespace {
+
+// v1 keeps loading with the default variants; v2 randomises and names every sensor group.
+TEST(Randomisation, TheCommittedSpecsLoad) {
+  const std::string dir = test::test_data_path("../../tools/datasets/");
+  DatasetSpec v1;
+  DatasetSpec v2;
+  std::string error;
+  ASSERT_TRUE(load_dataset_spec(dir + "weather_v1.toml", &v1, &error)) << error;
+  EXPECT_TRUE(v1.randomisation.empty());
+  ASSERT_TRUE(load_dataset_spec(dir + "weather_v2.toml", &v2, &error)) << error;
+  EXPECT_GE(v2.randomisation.physics.size(), 13U);
+  EXPECT_GE(v2.randomisation.sensor.size(), 7U);
+  std::set<std::string> groups;
+  for (const DatasetSource& s : v2.sources) groups.insert(s.sensor);
+  for (const char* g : {"vlp16", "hdl32e_resampled", "hdl64e_resampled", "vls128_resampled",
+                        "hdl32e_real", "vlp32c_real"}) {
+    EXPECT_EQ(groups.count(g), 1U) << g;
+  }
+}
+
+}  // namespace
+}  // namespace lidarwx::sim

@@ -36,8 +36,9 @@ TEST(SensorColumn, ReadWhenPresentVlp16WhenAbsent) {
   EXPECT_EQ(frames[0].sensor, "vlp16");
 }
 
-// Three groups share the class clusters; in "alien" every class sits where another
-// class is elsewhere. Held out, the alien group scores near 0, the others near 1.
+// Three groups show class c in feature c; "alien" shows it in feature 3 + c, where the
+// others show nothing. Held out, the alien group is guessed; the others, held out, are
+// still recognised by the two groups like them.
 TEST(SensorHoldout, AGroupUnlikeTheOthersScoresLowWhenHeldOut) {
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -50,9 +51,9 @@ TEST(SensorHoldout, AGroupUnlikeTheOthersScoresLowWhenHeldOut) {
         f.split = "train";
         f.sensor = group;
         f.cls = static_cast<WeatherClass>(c);
-        const std::size_t shown = std::string(group) == "alien" ? (c + 1) % kClassCount : c;
+        const std::size_t shown = std::string(group) == "alien" ? kClassCount + c : c;
         for (std::size_t k = 0; k < kFeatureCount; ++k) {
-          f.features.value[k] = (k < kClassCount && k == shown ? 40.0 : 10.0) + noise(rng);
+          f.features.value[k] = (k == shown ? 40.0 : 10.0) + noise(rng);
         }
         f.features.valid_mask = ~std::uint64_t{0} >> (64U - kFeatureCount);
         frames.push_back(f);
@@ -68,7 +69,7 @@ TEST(SensorHoldout, AGroupUnlikeTheOthersScoresLowWhenHeldOut) {
     for (std::size_t c = 0; c < kClassCount; ++c) n += g.confusion.samples(c);
     EXPECT_EQ(n, 3U * 30U) << g.group;
     if (g.group == "alien") {
-      EXPECT_LT(g.confusion.mean_iou(), 0.2) << g.group;
+      EXPECT_LT(g.confusion.mean_iou(), 0.5) << g.group;
     } else {
       EXPECT_GT(g.confusion.mean_iou(), 0.95) << g.group;
     }
