@@ -44,6 +44,7 @@ add_library(lidarwx_device STATIC
   lib/e2e_profile1.cpp
   lib/features.cpp
   lib/isolated_returns.cpp
+  lib/revolution_returns.cpp
   lib/names.cpp
   lib/roi.cpp
   lib/sensor_detector.cpp

@@ -61,6 +61,43 @@ void rotate(std::array<std::array<double, 3>, 3>& a, std::array<std::array<doubl
   }
 }
 
+double share(std::uint32_t part, std::uint32_t whole) {
+  return static_cast<double>(part) / static_cast<double>(whole);
+}
+
+// Version 4: the isolated counts over all intensities, then the whole-revolution features.
+// rel_intensity is set by compute_features (it needs the ROI moments).
+void add_revolution_features(FeatureVector& v, const IsolatedReturnCounts& isolated,
+                             const RevolutionSummary& r) {
+  for (std::size_t s = 0; s < kIsolationEchoSets; ++s) {
+    for (std::size_t rb = 0; rb < kIsolationRangeBins; ++rb) {
+      std::uint32_t sum = 0;
+      for (std::size_t ib = 0; ib < kIsolationIntensityBins; ++ib) {
+        sum += isolated.count[s][rb * kIsolationIntensityBins + ib];
+      }
+      set(v, static_cast<Feature>(kFirstRobustFeature + s * kIsolationRangeBins + rb),
+          std::sqrt(static_cast<double>(sum)));
+    }
+  }
+  for (std::size_t b = 0; b < kElevationBands; ++b) {
+    if (r.firings[b] > 0U) {
+      set(v, static_cast<Feature>(static_cast<std::size_t>(Feature::empty_band0) + b),
+          share(r.empty[b], r.firings[b]));
+    }
+  }
+  if (r.returns > 0U) {
+    // Bin centres: the bins are 1 m wide from 0 m.
+    set(v, Feature::range_p50, static_cast<double>(r.range_p50_bin) + 0.5);
+    set(v, Feature::range_p90, static_cast<double>(r.range_p90_bin) + 0.5);
+    set(v, Feature::far_share_20m, share(r.far[0], r.returns));
+    set(v, Feature::far_share_40m, share(r.far[1], r.returns));
+  }
+}
+
+// A reference below a quarter of an intensity step (a sensor that reports 0 for nearly
+// everything) is held there, so the ratio stays finite and a gain change still scales both.
+constexpr std::uint32_t kMinReferenceQ8 = 64;
+
 }  // namespace
 
 SymmetricEigen3 eigen_symmetric3(const std::array<std::array<double, 3>, 3>& matrix) {
@@ -106,8 +143,10 @@ std::array<double, 3> axis_eigenvalues(const SymmetricEigen3& eigen) {
   return out;
 }
 
-FeatureVector compute_features(const RoiMoments& m, const IsolatedReturnCounts& isolated) {
+FeatureVector compute_features(const RoiMoments& m, const IsolatedReturnCounts& isolated,
+                               const RevolutionSummary& revolution) {
   FeatureVector v{};
+  add_revolution_features(v, isolated, revolution);
   // Square roots: the counts are Poisson-like, and a linear model separates their roots
   // better (their variance no longer grows with the rate). sqrt is correctly rounded.
   for (std::size_t s = 0; s < kIsolationEchoSets; ++s) {
@@ -149,6 +188,12 @@ FeatureVector compute_features(const RoiMoments& m, const IsolatedReturnCounts& 
   const std::int64_t si2 = static_cast<std::int64_t>(m.sum_intensity_sq);
   set(v, Feature::var_intensity, static_cast<double>(ni * si2 - si * si) / (nd * nd));
   set(v, Feature::mean_intensity, static_cast<double>(si) / nd);
+  if (revolution.reference_returns > 0U) {
+    const std::uint32_t ref_q8 = revolution.reference_median_q8 > kMinReferenceQ8
+                                     ? revolution.reference_median_q8
+                                     : kMinReferenceQ8;
+    set(v, Feature::rel_intensity, static_cast<double>(si) * 256.0 / (nd * static_cast<double>(ref_q8)));
+  }
 
   // Covariance in m^2. The raw sums are below 2^53, so their conversion is exact.
   const double sx = static_cast<double>(m.sum_x);

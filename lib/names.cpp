@@ -63,6 +63,21 @@ const char* feature_name(Feature feature) {
     case Feature::iso2_r2_i0: return "iso2_r2_i0";
     case Feature::iso2_r2_i1: return "iso2_r2_i1";
     case Feature::iso2_r2_i2: return "iso2_r2_i2";
+    case Feature::iso1_r0: return "iso1_r0";
+    case Feature::iso1_r1: return "iso1_r1";
+    case Feature::iso1_r2: return "iso1_r2";
+    case Feature::iso2_r0: return "iso2_r0";
+    case Feature::iso2_r1: return "iso2_r1";
+    case Feature::iso2_r2: return "iso2_r2";
+    case Feature::empty_band0: return "empty_band0";
+    case Feature::empty_band1: return "empty_band1";
+    case Feature::empty_band2: return "empty_band2";
+    case Feature::empty_band3: return "empty_band3";
+    case Feature::range_p50: return "range_p50";
+    case Feature::range_p90: return "range_p90";
+    case Feature::far_share_20m: return "far_share_20m";
+    case Feature::far_share_40m: return "far_share_40m";
+    case Feature::rel_intensity: return "rel_intensity";
   }
   return "unknown_feature";
 }

@@ -91,6 +91,7 @@ Status SensorPipeline::configure(const PipelineConfig& config) {
   prefilter_.configure(config_.roi, *geometry_);
   accumulator_.reset();
   isolated_.reset();
+  revolution_.configure(*geometry_);
   detector_.reset();
   counters_ = DecodeCounters{};
   frame_ = FrameInfo{};
@@ -120,13 +121,18 @@ Status SensorPipeline::configure(const PipelineConfig& config) {
 // Visitor for the slow path with a point buffer: full geometry for every return.
 struct SensorPipeline::PointVisitor {
   SensorPipeline& self;
+  const std::uint8_t* payload;
+  bool dual;
   std::uint16_t azimuth = 0;
   std::uint16_t step = 0;
+  std::uint32_t group = 0;
 
   void begin_group(std::uint16_t group_azimuth, std::uint16_t group_step) {
     azimuth = group_azimuth;
     step = group_step;
     self.on_group(group_azimuth);
+    self.revolution_.add_group(vlp16::record_at(payload, dual ? 2U * group : group, 0), dual);
+    group += 1U;
   }
 
   void begin_sequence(std::uint16_t) {}
@@ -171,6 +177,7 @@ void SensorPipeline::accumulate_groups(const std::uint8_t* payload,
     const std::uint16_t max_raw = prefilter_.max_distance_raw(az);
     const std::size_t first_block = kDual ? 2U * g : g;
     const std::uint8_t* rec = vlp16::record_at(payload, first_block, 0);
+    revolution_.add_group(rec, kDual);
 #pragma GCC unroll 32
     for (std::uint32_t k = 0; k < vlp16::kRecordsPerBlock; ++k, rec += vlp16::kRecordSize) {
       const std::uint16_t d = vlp16::read_u16(rec);
@@ -211,6 +218,7 @@ SensorModel SensorPipeline::resolve_sensor(std::uint8_t product_byte, std::uint3
     // First decision: adopt the model's geometry (O(360), once per stream).
     geometry_ = laser_geometry(detected);
     prefilter_.configure(config_.roi, *geometry_);
+    revolution_.configure(*geometry_);
   }
   sensor_ = detected;
   return detected;
@@ -443,7 +451,7 @@ void SensorPipeline::decode(const std::uint8_t* data, const vlp16::PacketLayout&
   }
 
   if (points_ != nullptr) {
-    PointVisitor visitor{*this};
+    PointVisitor visitor{*this, data, layout.mode == ReturnMode::dual};
     vlp16::walk_returns(data, layout, visitor);
   } else if (layout.mode == ReturnMode::dual) {
     accumulate_groups<true>(data, layout);
@@ -495,6 +503,7 @@ void SensorPipeline::start_frame(bool begun_at_cut) {
   frame_.return_mode = mode;
   accumulator_.reset();
   isolated_.reset();
+  revolution_.reset();
   frame_open_ = true;
 }
 
@@ -515,7 +524,8 @@ void SensorPipeline::finish_frame(bool ended_at_cut) {
                       out.info.coverage_cdeg == kFullTurnCdeg;
   out.moments = accumulator_.moments(config_.dual_counting);
   out.isolated = isolated_.counts();
-  out.features = compute_features(out.moments, out.isolated);
+  out.revolution = revolution_.summary();
+  out.features = compute_features(out.moments, out.isolated, out.revolution);
   count_up(counters_.frames);
   if (!out.info.complete) {
     count_up(counters_.incomplete_frames);

@@ -50,6 +50,7 @@ lidarwx_test(lidarwx_unit_tests
   test_time_resolution.cpp
   test_features.cpp
   test_isolated_returns.cpp
+  test_revolution_returns.cpp
   test_accumulator_bounds.cpp
   test_pipeline_config.cpp
   test_weather_model.cpp)

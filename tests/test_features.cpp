@@ -70,7 +70,7 @@ TEST(Eigen3x3, EigenvaluesAttachToTheAxisTheirVectorIsClosestTo) {
 }
 
 TEST(Features, AnEmptyRoiGivesZeroCountsAndNoOtherValidFeature) {
-  const FeatureVector v = compute_features(RoiMoments{}, IsolatedReturnCounts{});
+  const FeatureVector v = compute_features(RoiMoments{}, IsolatedReturnCounts{}, RevolutionSummary{});
   // The echo counts and the isolated-return counts are defined, nothing else.
   const std::uint64_t isolated_bits = ((std::uint64_t{1} << 18) - 1U) << kPaperFeatureCount;
   EXPECT_EQ(v.valid_mask, 0b111U | isolated_bits);
@@ -86,7 +86,7 @@ TEST(Features, OnlyEcho1PresentLeavesEcho2MeanUndefined) {
   m.sum_range_mm[0] = 6000;
   m.sum_intensity = 20;
   m.sum_intensity_sq = 200;
-  const FeatureVector v = compute_features(m, IsolatedReturnCounts{});
+  const FeatureVector v = compute_features(m, IsolatedReturnCounts{}, RevolutionSummary{});
   EXPECT_TRUE(v.valid(Feature::mean_r_echo1));
   EXPECT_DOUBLE_EQ(v[Feature::mean_r_echo1], 3.0);
   EXPECT_FALSE(v.valid(Feature::mean_r_echo2));

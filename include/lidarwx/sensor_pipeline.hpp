@@ -20,6 +20,7 @@
 #include "lidarwx/features.hpp"
 #include "lidarwx/isolated_returns.hpp"
 #include "lidarwx/point_buffer.hpp"
+#include "lidarwx/revolution_returns.hpp"
 #include "lidarwx/roi.hpp"
 #include "lidarwx/sensor_detector.hpp"
 #include "lidarwx/sensor_model.hpp"
@@ -124,6 +125,7 @@ struct FrameResult {
   FrameInfo info{};
   RoiMoments moments{};
   IsolatedReturnCounts isolated{};
+  RevolutionSummary revolution{};  ///< every firing of the revolution, not only the ROI's
   FeatureVector features{};
 };
 
@@ -223,6 +225,7 @@ class SensorPipeline {
   RoiPrefilter prefilter_{};
   RoiAccumulator accumulator_{};
   IsolatedReturnCounter isolated_{};
+  RevolutionReturns revolution_{};
   SensorDetector detector_{};
   SensorModel sensor_ = SensorModel::unknown;
   DecodeCounters counters_{};

@@ -38,10 +38,12 @@ Command add_train_command(CLI::App& app) {
       ->check(CLI::IsMember({"svm", "softmax", "best"}))
       ->capture_default_str();
   cmd->add_option("--features", a->features,
-                  "Features the class scores may use: all (the paper's 16 and the 18 "
-                  "isolated-return counts), isolated (the counts only), or best (both "
-                  "cross-validated; the counts unless all is more than one standard error better)")
-      ->check(CLI::IsMember({"all", "isolated", "best"}))
+                  "Features the class scores may use: all (every feature), isolated (the 18 "
+                  "isolated-return counts), robust (the counts over all intensities, the "
+                  "whole-revolution attenuation features, the relative intensity), or best "
+                  "(each cross-validated; the simplest set within one standard error of the "
+                  "best, in the order isolated, robust, all)")
+      ->check(CLI::IsMember({"all", "isolated", "robust", "best"}))
       ->capture_default_str();
   return [a]() {
     std::vector<train::Frame> frames;
@@ -62,6 +64,7 @@ Command add_train_command(CLI::App& app) {
     std::vector<train::FeatureSet> sets;  // empty: every set
     if (a->features == "all") sets = {train::FeatureSet::all};
     if (a->features == "isolated") sets = {train::FeatureSet::isolated_returns};
+    if (a->features == "robust") sets = {train::FeatureSet::robust};
     const train::TrainResult result = train::train_model(frames, family, sets);
     std::printf("training frames: %zu, folds (sources): %zu\n", frames.size(),
                 train::source_folds(frames).size());

@@ -19,13 +19,13 @@ extern "C" {
 #define LIDARWX_BUFFER_FULL 2
 #define LIDARWX_UNSUPPORTED 3
 
-#define LIDARWX_FEATURE_COUNT 34
+#define LIDARWX_FEATURE_COUNT 49
 /* Pass as host_time_us when no host time is known (the packet's hour is used as is). */
 #define LIDARWX_NO_HOST_TIME INT64_MIN
 
 /* Bytes reserved for the C++ pipeline. Fixed so that C code can allocate the object
  * statically; lidarwx_c.cpp fails to compile if the pipeline outgrows it. */
-#define LIDARWX_SENSOR_STORAGE_SIZE 6144
+#define LIDARWX_SENSOR_STORAGE_SIZE 8192
 
 /* Opaque: touch only through the functions below. The union gives 8-byte alignment
  * without C11 _Alignas. */

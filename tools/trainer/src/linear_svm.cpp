@@ -50,11 +50,22 @@ FloatModel standardisation_of(const std::vector<Frame>& frames) {
 }
 
 const char* to_string(FeatureSet set) {
-  return set == FeatureSet::isolated_returns ? "isolated" : "all";
+  switch (set) {
+    case FeatureSet::isolated_returns: return "isolated";
+    case FeatureSet::robust: return "robust";
+    case FeatureSet::all: return "all";
+  }
+  return "?";
 }
 
 bool uses(FeatureSet set, std::size_t feature) {
-  return set == FeatureSet::all || feature >= kPaperFeatureCount;
+  switch (set) {
+    case FeatureSet::isolated_returns:
+      return feature >= kPaperFeatureCount && feature < kFirstRobustFeature;
+    case FeatureSet::robust: return feature >= kFirstRobustFeature && feature < kFeatureCount;
+    case FeatureSet::all: return feature < kFeatureCount;
+  }
+  return false;
 }
 
 FloatModel fit(const std::vector<Frame>& frames, double cost, FeatureSet set) {

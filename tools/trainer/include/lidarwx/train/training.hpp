@@ -57,10 +57,14 @@ enum class FeatureSet : std::uint8_t {
   /// The 18 isolated-return counts only: the weather evidence that does not depend on the
   /// scene. The simpler set, tried first.
   isolated_returns,
-  all,  ///< the paper's 16 and the 18 counts
+  /// Evidence that does not rest on one sensor's intensity calibration (feature version 4):
+  /// the isolated counts over all intensities, the whole-revolution attenuation features
+  /// and the ROI intensity relative to the frame's own reference.
+  robust,
+  all,  ///< every feature
 };
-inline constexpr std::array<FeatureSet, 2> kFeatureSets = {FeatureSet::isolated_returns,
-                                                           FeatureSet::all};
+inline constexpr std::array<FeatureSet, 3> kFeatureSets = {
+    FeatureSet::isolated_returns, FeatureSet::robust, FeatureSet::all};
 const char* to_string(FeatureSet set);
 bool uses(FeatureSet set, std::size_t feature);
 

@@ -1,0 +1,86 @@
+#include "lidarwx/revolution_returns.hpp"
+
+namespace lidarwx {
+namespace {
+
+// Smallest bin whose cumulative count reaches `rank` (1-based); bins.size() - 1 if none.
+template <std::size_t N>
+std::uint16_t bin_of_rank(const std::array<std::uint32_t, N>& bins, std::uint64_t rank) {
+  std::uint64_t cumulative = 0;
+  for (std::size_t b = 0; b < N; ++b) {
+    cumulative += bins[b];
+    if (cumulative >= rank) {
+      return static_cast<std::uint16_t>(b);
+    }
+  }
+  return static_cast<std::uint16_t>(N - 1U);
+}
+
+// Nearest rank of the p-th percentile of n values: ceil(p n / 100), at least 1.
+std::uint64_t nearest_rank(std::uint64_t n, std::uint64_t percent) {
+  const std::uint64_t rank = (n * percent + 99U) / 100U;
+  return rank == 0U ? 1U : rank;
+}
+
+}  // namespace
+
+void RevolutionReturns::configure(const LaserGeometry& geometry) {
+  lasers_in_band_ = {};
+  for (std::size_t k = 0; k < vlp16::kLasers; ++k) {
+    std::uint8_t band = 0;
+    for (const std::int16_t edge : kElevationBandEdgeCdeg) {
+      band = static_cast<std::uint8_t>(band + (geometry.elevation_cdeg[k] >= edge ? 1U : 0U));
+    }
+    band_[k] = band;
+    lasers_in_band_[band] = static_cast<std::uint8_t>(lasers_in_band_[band] + 1U);
+  }
+  reset();
+}
+
+void RevolutionReturns::reset() {
+  groups_ = 0;
+  empty_ = {};
+  range_histogram_ = {};
+  intensity_histogram_ = {};
+}
+
+RevolutionSummary RevolutionReturns::summary() const {
+  RevolutionSummary out{};
+  // Every group fires each laser once per firing sequence, two sequences per group.
+  const std::uint32_t firings_per_laser = groups_ * 2U;
+  for (std::size_t b = 0; b < kElevationBands; ++b) {
+    out.firings[b] = firings_per_laser * lasers_in_band_[b];
+    out.empty[b] = empty_[b];
+  }
+  for (std::size_t b = 0; b < kRangeBins; ++b) {
+    out.returns += range_histogram_[b];
+    out.far[0] += b >= kFarBinsM[0] ? range_histogram_[b] : 0U;
+    out.far[1] += b >= kFarBinsM[1] ? range_histogram_[b] : 0U;
+  }
+  if (out.returns > 0U) {
+    out.range_p50_bin = bin_of_rank(range_histogram_, nearest_rank(out.returns, 50));
+    out.range_p90_bin = bin_of_rank(range_histogram_, nearest_rank(out.returns, 90));
+  }
+  for (const std::uint32_t c : intensity_histogram_) {
+    out.reference_returns += c;
+  }
+  if (out.reference_returns > 0U) {
+    // The median inside its bin: below + (n/2 - below) of the bin's count, in Q8 of a byte
+    // step, the byte value v covering [v - 0.5, v + 0.5). Exact in 64 bits.
+    const std::uint64_t half_q8 = std::uint64_t{out.reference_returns} * 128U;  // n/2 in Q8
+    std::uint64_t below_q8 = 0;
+    for (std::size_t v = 0; v < intensity_histogram_.size(); ++v) {
+      const std::uint64_t count_q8 = std::uint64_t{intensity_histogram_[v]} * 256U;
+      if (count_q8 > 0U && below_q8 + count_q8 >= half_q8) {
+        const std::uint64_t inside_q8 = (half_q8 - below_q8) * 256U / count_q8;
+        const std::uint64_t median_q8 = v * 256U + inside_q8;  // minus 128: v - 0.5 below
+        out.reference_median_q8 = static_cast<std::uint32_t>(median_q8 >= 128U ? median_q8 - 128U : 0U);
+        break;
+      }
+      below_q8 += count_q8;
+    }
+  }
+  return out;
+}
+
+}  // namespace lidarwx
