@@ -96,7 +96,18 @@ void add_revolution_features(FeatureVector& v, const IsolatedReturnCounts& isola
 
 // A reference below a quarter of an intensity step (a sensor that reports 0 for nearly
 // everything) is held there, so the ratio stays finite and a gain change still scales both.
-constexpr std::uint32_t kMinReferenceQ8 = 64;
+constexpr double kMinReference = 0.25;
+
+// The median intensity of the reference returns, interpolated inside its byte's bin:
+// v - 0.5 + (n / 2 - below) / at = v + (n - 2 below - at) / (2 at), from exact integers.
+double reference_median(const RevolutionSummary& r) {
+  const double numerator = static_cast<double>(std::int64_t{r.reference_returns} -
+                                               2 * std::int64_t{r.reference_below} -
+                                               std::int64_t{r.reference_at});
+  const double median = static_cast<double>(r.reference_median_byte) +
+                        numerator / (2.0 * static_cast<double>(r.reference_at));
+  return median > kMinReference ? median : kMinReference;
+}
 
 }  // namespace
 
@@ -189,10 +200,7 @@ FeatureVector compute_features(const RoiMoments& m, const IsolatedReturnCounts& 
   set(v, Feature::var_intensity, static_cast<double>(ni * si2 - si * si) / (nd * nd));
   set(v, Feature::mean_intensity, static_cast<double>(si) / nd);
   if (revolution.reference_returns > 0U) {
-    const std::uint32_t ref_q8 = revolution.reference_median_q8 > kMinReferenceQ8
-                                     ? revolution.reference_median_q8
-                                     : kMinReferenceQ8;
-    set(v, Feature::rel_intensity, static_cast<double>(si) * 256.0 / (nd * static_cast<double>(ref_q8)));
+    set(v, Feature::rel_intensity, static_cast<double>(si) / nd / reference_median(revolution));
   }
 
   // Covariance in m^2. The raw sums are below 2^53, so their conversion is exact.

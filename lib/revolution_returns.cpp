@@ -65,19 +65,17 @@ RevolutionSummary RevolutionReturns::summary() const {
     out.reference_returns += c;
   }
   if (out.reference_returns > 0U) {
-    // The median inside its bin: below + (n/2 - below) of the bin's count, in Q8 of a byte
-    // step, the byte value v covering [v - 0.5, v + 0.5). Exact in 64 bits.
-    const std::uint64_t half_q8 = std::uint64_t{out.reference_returns} * 128U;  // n/2 in Q8
-    std::uint64_t below_q8 = 0;
+    // The median's byte: the first whose cumulative count reaches half of them.
+    std::uint32_t below = 0;
     for (std::size_t v = 0; v < intensity_histogram_.size(); ++v) {
-      const std::uint64_t count_q8 = std::uint64_t{intensity_histogram_[v]} * 256U;
-      if (count_q8 > 0U && below_q8 + count_q8 >= half_q8) {
-        const std::uint64_t inside_q8 = (half_q8 - below_q8) * 256U / count_q8;
-        const std::uint64_t median_q8 = v * 256U + inside_q8;  // minus 128: v - 0.5 below
-        out.reference_median_q8 = static_cast<std::uint32_t>(median_q8 >= 128U ? median_q8 - 128U : 0U);
+      const std::uint32_t at = intensity_histogram_[v];
+      if (at > 0U && 2U * std::uint64_t{below + at} >= out.reference_returns) {
+        out.reference_median_byte = static_cast<std::uint32_t>(v);
+        out.reference_below = below;
+        out.reference_at = at;
         break;
       }
-      below_q8 += count_q8;
+      below += at;
     }
   }
   return out;

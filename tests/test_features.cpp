@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <set>
+#include <utility>
 #include <random>
 
 #include "lidarwx/features.hpp"
@@ -71,8 +73,9 @@ TEST(Eigen3x3, EigenvaluesAttachToTheAxisTheirVectorIsClosestTo) {
 
 TEST(Features, AnEmptyRoiGivesZeroCountsAndNoOtherValidFeature) {
   const FeatureVector v = compute_features(RoiMoments{}, IsolatedReturnCounts{}, RevolutionSummary{});
-  // The echo counts and the isolated-return counts are defined, nothing else.
-  const std::uint64_t isolated_bits = ((std::uint64_t{1} << 18) - 1U) << kPaperFeatureCount;
+  // The echo counts and the isolated-return counts (per intensity bin and over all) are
+  // defined, nothing else: no firing, no return, no reference.
+  const std::uint64_t isolated_bits = ((std::uint64_t{1} << 24) - 1U) << kPaperFeatureCount;
   EXPECT_EQ(v.valid_mask, 0b111U | isolated_bits);
   for (double x : v.value) {
     EXPECT_EQ(x, 0.0);
@@ -133,7 +136,33 @@ void expect_matches_reference(const test::RunOutput& out, const PipelineConfig& 
     const test::ReferenceFeatures ref =
         test::reference_features(out.frame_points[f], config.roi, config.dual_counting);
     const FeatureVector& got = out.frames[f].features;
+    // The empty shares need the firing count, which points do not carry: check the firings
+    // with a return per band against the points instead, and the share from them.
+    const RevolutionSummary& revolution = out.frames[f].revolution;
+    std::array<std::set<std::pair<std::uint16_t, std::uint8_t>>, kElevationBands> fired;
+    for (const Point& p : out.frame_points[f]) {
+      const std::size_t band = p.elevation_cdeg < -800 ? 0U
+                               : p.elevation_cdeg < 0  ? 1U
+                               : p.elevation_cdeg < 800 ? 2U
+                                                        : 3U;
+      fired[band].insert({p.azimuth_cdeg, p.laser});  // one firing: its laser and azimuth
+    }
+    for (std::size_t b = 0; b < kElevationBands; ++b) {
+      const auto feature = static_cast<Feature>(static_cast<std::size_t>(Feature::empty_band0) + b);
+      ASSERT_EQ(got.valid(feature), revolution.firings[b] > 0U) << "frame " << f << " band " << b;
+      if (revolution.firings[b] == 0U) {
+        continue;
+      }
+      ASSERT_EQ(revolution.firings[b] - revolution.empty[b], fired[b].size())
+          << "frame " << f << " band " << b;
+      EXPECT_EQ(got[feature], static_cast<double>(revolution.empty[b]) /
+                                  static_cast<double>(revolution.firings[b]));
+    }
     for (std::size_t i = 0; i < kFeatureCount; ++i) {
+      if (i >= static_cast<std::size_t>(Feature::empty_band0) &&
+          i < static_cast<std::size_t>(Feature::empty_band0) + kElevationBands) {
+        continue;  // checked above
+      }
       ASSERT_EQ(got.valid(static_cast<Feature>(i)), ref.valid[i]) << "frame " << f << " f" << i;
       // Stated tolerance: 1e-9 relative (plus 1e-9 absolute). The library sums integers
       // exactly and the reference does two-pass doubles on the same mm-rounded points.

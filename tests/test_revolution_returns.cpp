@@ -93,7 +93,9 @@ TEST(RevolutionReturns, CountsEmptyFiringsPerBandAndBuildsTheRangeHistogram) {
     reference += m >= 5U ? 1U : 0U;
   }
   EXPECT_EQ(s.reference_returns, reference);
-  EXPECT_EQ(s.reference_median_q8, 10U * 256U);  // all at intensity 10: the bin's middle
+  EXPECT_EQ(s.reference_median_byte, 10U);  // all at intensity 10
+  EXPECT_EQ(s.reference_below, 0U);
+  EXPECT_EQ(s.reference_at, reference);
 }
 
 TEST(RevolutionReturns, FarSharesAndReferenceEdgesAreInclusive) {
@@ -110,8 +112,10 @@ TEST(RevolutionReturns, FarSharesAndReferenceEdgesAreInclusive) {
   EXPECT_EQ(s.far[1], 8U);
   // Reference 5..40 m inclusive: the 19.998, 20 and 40 m records, intensities 0, 1, 2.
   EXPECT_EQ(s.reference_returns, 24U);
-  // Median of 8 x 0, 8 x 1, 8 x 2: half = 12 of 24 falls in byte 1's bin halfway.
-  EXPECT_EQ(s.reference_median_q8, 256U);
+  // Median of 8 x 0, 8 x 1, 8 x 2: half = 12 of 24 falls in byte 1's bin, 8 below it.
+  EXPECT_EQ(s.reference_median_byte, 1U);
+  EXPECT_EQ(s.reference_below, 8U);
+  EXPECT_EQ(s.reference_at, 8U);
 }
 
 TEST(RevolutionReturns, DualUsesTheStrongestReturnAndTheLastWhenThereIsNoStrongest) {
@@ -250,14 +254,14 @@ TEST(RevolutionFeatures, ARevolutionWithoutUpperChannelsEmptiesOnlyTheUpperBand)
 }
 
 TEST(RevolutionFeatures, RelativeIntensityDoesNotChangeWhenTheGainDoes) {
-  for (const std::uint8_t gain : {1, 4, 12}) {
+  for (const unsigned gain : {1U, 4U, 12U}) {
     test::StreamSpec spec;
     const auto frames = complete_frames(run(test::make_stream(
         spec, kThreeRevolutions,
         test::uniform_filler(ReturnMode::strongest,
                              Echo{5000, static_cast<std::uint8_t>(10U * gain)}, Echo{}))));
     ASSERT_GE(frames.size(), 1U);
-    EXPECT_EQ(frames[0].features[Feature::rel_intensity], 1.0) << int{gain};
+    EXPECT_EQ(frames[0].features[Feature::rel_intensity], 1.0) << gain;
   }
 }
 
@@ -273,8 +277,11 @@ TEST(RevolutionFeatures, TheSameStreamGivesTheSameBitsTwice) {
         lcg = lcg * 1664525U + 1013904223U;
         const auto d = static_cast<std::uint16_t>((lcg >> 8) % 40000U);
         const auto in = static_cast<std::uint8_t>(lcg >> 24);
-        vlp16::set_dual_pair(p.data(), group, r, Echo{(lcg & 3U) == 0U ? std::uint16_t{0} : d, in},
-                             Echo{static_cast<std::uint16_t>(d + (lcg & 0x3FFU)), 3});
+        // A quarter of the firings without any return, the others with two.
+        const bool none = (lcg & 3U) == 0U;
+        const auto last = static_cast<std::uint16_t>(none ? 0U : d + (lcg & 0x3FFU));
+        vlp16::set_dual_pair(p.data(), group, r, Echo{none ? std::uint16_t{0} : d, in},
+                             Echo{last, std::uint8_t{3}});
       }
     }));
   }

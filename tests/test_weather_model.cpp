@@ -60,8 +60,12 @@ constexpr std::array<Range, kFeatureCount> kRanges = {{
     {0, 20000}, {0, 20000}, {0, 10}, {0, 20}, {0, 20}, {0, 20}, {1, 2}, {0, 0.25},
     {0, 20}, {-90, 90}, {-15, 15}, {0, 10000}, {0, 255}, {0, 100}, {0, 100}, {0, 100},
     {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60},
-    {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}}};
-static_assert(kFeatureCount == 34, "one range per feature");
+    {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60}, {0, 60},
+    // version 4: isolated counts over all intensities, empty shares, range percentiles
+    // (m), far shares, relative intensity
+    {0, 100}, {0, 100}, {0, 100}, {0, 100}, {0, 100}, {0, 100}, {0, 1}, {0, 1}, {0, 1},
+    {0, 1}, {0, 130}, {0, 130}, {0, 1}, {0, 1}, {0, 50}}};
+static_assert(kFeatureCount == 49, "one range per feature");
 
 struct DoubleModel {
   std::array<double, kFeatureCount> mu{}, s{};

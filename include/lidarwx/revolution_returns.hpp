@@ -44,10 +44,13 @@ struct RevolutionSummary {
   /// returns > 0.
   std::uint16_t range_p50_bin = 0;
   std::uint16_t range_p90_bin = 0;
-  /// Reference returns (5..40 m) and their median intensity in 1/256 of an intensity step,
-  /// interpolated inside the median's bin (each byte value v spans [v - 0.5, v + 0.5)).
+  /// Reference returns (5..40 m), the intensity byte holding their median, and the
+  /// reference returns below that byte and at it: the median interpolated inside its bin
+  /// (byte v spanning [v - 0.5, v + 0.5)) is v - 0.5 + (n / 2 - below) / at.
   std::uint32_t reference_returns = 0;
-  std::uint32_t reference_median_q8 = 0;
+  std::uint32_t reference_median_byte = 0;
+  std::uint32_t reference_below = 0;
+  std::uint32_t reference_at = 0;
 };
 
 class RevolutionReturns {

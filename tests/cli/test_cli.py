@@ -15,7 +15,10 @@ import tempfile
 FEATURES = ["n_echo1", "n_echo2", "n_echo3", "mean_r_echo1", "mean_r_echo2", "mean_r_echo3",
             "mean_echo", "var_echo", "mean_r", "mean_phi", "mean_theta", "var_intensity",
             "mean_intensity", "eig_x", "eig_y", "eig_z"] + [
-            "iso%d_r%d_i%d" % (s, r, i) for s in (1, 2) for r in range(3) for i in range(3)]
+            "iso%d_r%d_i%d" % (s, r, i) for s in (1, 2) for r in range(3) for i in range(3)] + [
+            "iso%d_r%d" % (s, r) for s in (1, 2) for r in range(3)] + [
+            "empty_band%d" % b for b in range(4)] + [
+            "range_p50", "range_p90", "far_share_20m", "far_share_40m", "rel_intensity"]
 
 BIN, DATA = sys.argv[1], sys.argv[2]
 results = []
@@ -44,7 +47,8 @@ second = run("features", einride, "--format", "csv")
 check("features exits 0", first.returncode == 0, first.stderr)
 rows = list(csv.DictReader(io.StringIO(first.stdout)))
 header = first.stdout.splitlines()[0].split(",")
-check("features header names the 34 features in order", header[4:38] == FEATURES, header)
+check("features header names the 49 features in order", header[4:4 + len(FEATURES)] == FEATURES,
+      header)
 check("features header starts with frame bookkeeping",
       header[:4] == ["frame", "start_time", "coverage", "complete"], header)
 check("features has one row per frame (7 for 400 packets)", len(rows) == 7, len(rows))

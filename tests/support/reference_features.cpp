@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 
 namespace lidarwx::test {
@@ -56,6 +57,82 @@ void reference_isolation(const std::vector<Point>& frame_points, const RoiBox& r
 
 }  // namespace
 
+// Version 4 from the points of the whole frame: the isolated counts over all intensities
+// from the per-bin ones, range percentiles and far shares by sorting the strongest return
+// of each firing (a dual last return only where its firing has no strongest), and the
+// intensity reference as the median of a sorted list, interpolated in its byte's bin.
+// The empty shares need the firing count, which points do not carry: the test checks them.
+void reference_revolution(const std::vector<Point>& points, ReferenceFeatures& f) {
+  for (std::size_t s = 0; s < kIsolationEchoSets; ++s) {
+    for (std::size_t rb = 0; rb < kIsolationRangeBins; ++rb) {
+      double sum = 0.0;
+      for (std::size_t ib = 0; ib < kIsolationIntensityBins; ++ib) {
+        const double root = f.value[kPaperFeatureCount + s * kIsolationBins +
+                                    rb * kIsolationIntensityBins + ib];
+        sum += root * root;
+      }
+      f.value[kFirstRobustFeature + s * kIsolationRangeBins + rb] = std::sqrt(std::round(sum));
+      f.valid[kFirstRobustFeature + s * kIsolationRangeBins + rb] = true;
+    }
+  }
+  std::vector<double> ranges_m;
+  std::vector<int> reference;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Point& p = points[i];
+    bool strongest = (p.echo & kEcho1) != 0U;
+    if (p.echo == kEcho2) {
+      // Last only: its firing's strongest would be the point just before it (same laser
+      // and azimuth, echo 1); without one it stands for the firing.
+      const bool has_strongest = i > 0 && points[i - 1].echo == kEcho1 &&
+                                 points[i - 1].laser == p.laser &&
+                                 points[i - 1].azimuth_cdeg == p.azimuth_cdeg;
+      strongest = !has_strongest;
+    }
+    if (!strongest) {
+      continue;
+    }
+    ranges_m.push_back(static_cast<double>(p.distance_mm) / 1000.0);
+    if (p.distance_mm >= 5000U && p.distance_mm <= 40000U) {
+      reference.push_back(p.intensity);
+    }
+  }
+  auto set = [&f](Feature feature, double v) {
+    f.value[static_cast<std::size_t>(feature)] = v;
+    f.valid[static_cast<std::size_t>(feature)] = true;
+  };
+  if (!ranges_m.empty()) {
+    std::sort(ranges_m.begin(), ranges_m.end());
+    const double n = static_cast<double>(ranges_m.size());
+    auto percentile = [&](double q) {
+      const auto rank = static_cast<std::size_t>(std::max(1.0, std::ceil(q * n)));
+      return std::floor(ranges_m[rank - 1]) + 0.5;
+    };
+    set(Feature::range_p50, percentile(0.5));
+    set(Feature::range_p90, percentile(0.9));
+    double far20 = 0.0;
+    double far40 = 0.0;
+    for (const double r : ranges_m) {
+      far20 += r >= 20.0 ? 1.0 : 0.0;
+      far40 += r >= 40.0 ? 1.0 : 0.0;
+    }
+    set(Feature::far_share_20m, far20 / n);
+    set(Feature::far_share_40m, far40 / n);
+  }
+  if (!reference.empty()) {
+    std::sort(reference.begin(), reference.end());
+    const double n = static_cast<double>(reference.size());
+    // The byte v holding the middle, and the share of its count below the middle.
+    const int v = reference[static_cast<std::size_t>(std::ceil(n / 2.0)) - 1];
+    const double below = static_cast<double>(
+        std::lower_bound(reference.begin(), reference.end(), v) - reference.begin());
+    const double count = static_cast<double>(
+        std::upper_bound(reference.begin(), reference.end(), v) -
+        std::lower_bound(reference.begin(), reference.end(), v));
+    const double median = std::max(0.25, v - 0.5 + (n / 2.0 - below) / count);
+    f.value[static_cast<std::size_t>(Feature::rel_intensity)] = median;  // divided below
+  }
+}
+
 ReferenceFeatures reference_features(const std::vector<Point>& frame_points, const RoiBox& roi,
                                      DualCounting counting) {
   // Expand every ROI point into the samples the paper counts.
@@ -84,6 +161,7 @@ ReferenceFeatures reference_features(const std::vector<Point>& frame_points, con
   }
   ReferenceFeatures f;
   reference_isolation(frame_points, roi, f);
+  reference_revolution(frame_points, f);
   std::array<double, 3> n_echo{};
   std::array<double, 3> sum_r_echo{};
   for (const Sample& s : samples) {
@@ -100,6 +178,7 @@ ReferenceFeatures reference_features(const std::vector<Point>& frame_points, con
   }
   const double n = static_cast<double>(samples.size());
   if (samples.empty()) {
+    f.value[static_cast<std::size_t>(Feature::rel_intensity)] = 0.0;  // needs an ROI sample
     return f;
   }
   auto mean_of = [&](auto get) {
@@ -123,6 +202,10 @@ ReferenceFeatures reference_features(const std::vector<Point>& frame_points, con
   set(9, mean_of([](const Sample& s) { return s.phi; }));
   set(10, mean_of([](const Sample& s) { return s.theta; }));
   set(11, var_of([](const Sample& s) { return s.intensity; }));
+  const std::size_t rel = static_cast<std::size_t>(Feature::rel_intensity);
+  if (f.value[rel] > 0.0) {
+    set(rel, mean_of([](const Sample& s) { return s.intensity; }) / f.value[rel]);
+  }
   set(12, mean_of([](const Sample& s) { return s.intensity; }));
 
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
