@@ -8,8 +8,8 @@
 // with a reorder window (PipelineConfig::reorder_depth > 0) a packet that comes a few slots
 // late is put back in firing order before it is decoded.
 //
-// Memory: sizeof(SensorPipeline) (5,736 bytes on x86-64, 2,616 of them for the reorder window;
-// see docs/performance.md), no heap.
+// Memory: sizeof(SensorPipeline) (7,696 bytes on x86-64, 2,616 of them for the reorder window,
+// 1,592 for the whole-revolution histograms; see docs/performance.md), no heap.
 // Time per datagram: O(384) returns, bounded; no clock reads, no blocking.
 #pragma once
 
