@@ -397,6 +397,11 @@ def log_lines(path):
     return len(open(path).read().splitlines()) if os.path.exists(path) else 0
 
 
+def logged_frames(frames, diag):
+    """Frames a log holds: status, the quantities frames attached to them, diagnostics."""
+    return len(frames) + len(diag) + sum(1 for f in frames if f["quantities_crc_ok"] is not None)
+
+
 def decode_if_present(path):
     return can_timeline.decode_log(path, DBC) if os.path.exists(path) else ([], [])
 
@@ -435,7 +440,7 @@ def case_pipe(lidarwxd, lidarwx, work):
     check(c.get("candump_log (stdout).failed", 0) > 0 and
           c.get("candump_log (stdout).last_errno") == 32 and
           c.get(f"candump_log {log}.failed") == 0 and
-          c.get(f"candump_log {log}.written") == len(frames) + len(diag),
+          c.get(f"candump_log {log}.written") == logged_frames(frames, diag),
           f"pipe: exit counters of both logs (stdout failed {c.get('candump_log (stdout).failed')}"
           f" EPIPE, file written {c.get(f'candump_log {log}.written')})")
     fails = [l for l in text.splitlines() if "write failed" in l]
@@ -461,8 +466,8 @@ def case_full(lidarwxd, lidarwx, work):
     check(len(faults) >= 2 and all(f == 2 for f in faults),
           f"full: every page 5 frame of the good log has OutputFaults = 2 (log) {faults}")
     check(rc == 0 and c.get("candump_log /dev/full.written") == 0 and
-          c.get("candump_log /dev/full.failed") == len(frames) + len(diag) and
-          c.get(f"candump_log {d.log}.written") == len(frames) + len(diag),
+          c.get("candump_log /dev/full.failed") == logged_frames(frames, diag) and
+          c.get(f"candump_log {d.log}.written") == logged_frames(frames, diag),
           f"full: exit counters: /dev/full failed {c.get('candump_log /dev/full.failed')}, "
           f"the other log written {c.get(f'candump_log {d.log}.written')} (rc {rc})")
     check(all(f["crc_ok"] for f in frames) and len(frames) >= 10,
