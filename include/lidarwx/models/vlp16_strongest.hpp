@@ -7,7 +7,7 @@
 namespace lidarwx::models {
 
 /// CRC-32 of the model file these tables come from.
-inline constexpr std::uint32_t kVlp16StrongestFileCrc = 0x394FDF16U;
+inline constexpr std::uint32_t kVlp16StrongestFileCrc = 0xB94495C1U;
 
 inline constexpr ModelIdentity kVlp16StrongestIdentity = {
     static_cast<SensorModel>(1), static_cast<vlp16::ReturnMode>(0x37),
@@ -57,9 +57,9 @@ inline constexpr LinearWeatherModel kVlp16Strongest = {
         {{{15534, 0, 0, -46462, 0, 0, 0, 0, -46462, 52617, 75495, -26043, -97699, -116128, 41588, 23937, 160174, 32961, -24768, 196228, 158923, -2407, -13742, 32190, 77880, 0, 0, 0, 0, 0, 0, 0, 0, 0}}, 527283},  // fog
     }},
     {{79218, 79218, 79218}},
-    3,
+    7,
     {{{-3249, 0, 0, 13436, 0, 0, 0, 0, 13436, -2795, -10713, -10084, 25470, -1375, -3014, 1837, 19240, -29261, 330, 4271, -6890, -1784, 2126, 8813, 3328, 0, 0, 0, 0, 0, 0, 0, 0, 0}}, 391340},  // log2(MOR / 1 m)
     {{{-562898, 0, 0, -50609, 0, 0, 0, 0, -50609, 190308, 644351, 33900, -85619, -7926, -3699, -151177, -288575, 511917, 247759, -119985, 321266, 92532, 1631, 211531, 120330, 0, 0, 0, 0, 0, 0, 0, 0, 0}}, 1681631},  // rain rate, mm/h
-    {0, 0, 0, 0}};  // intervals: log2(MOR) low, high; rain low, high (Q15.16)
+    {-18012, 15927, -554224, 584007}};  // intervals: log2(MOR) low, high; rain low, high (Q15.16)
 
 }  // namespace lidarwx::models
