@@ -7,7 +7,7 @@
 namespace lidarwx::models {
 
 /// CRC-32 of the model file these tables come from.
-inline constexpr std::uint32_t kVlp16DualFileCrc = 0xF38A633CU;
+inline constexpr std::uint32_t kVlp16DualFileCrc = 0x6AF4B928U;
 
 inline constexpr ModelIdentity kVlp16DualIdentity = {
     static_cast<SensorModel>(1), static_cast<vlp16::ReturnMode>(0x39),
@@ -57,9 +57,9 @@ inline constexpr LinearWeatherModel kVlp16Dual = {
         {{{0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 420912, 155868, -6530, 211157, 294851, 5245, -16845, 29747, 76575, -1656, -9533, -400, -5108, -11345, -821, 32451, 29548, 39618}}, 923885},  // fog
     }},
     {{120635, 120635, 120635}},
-    3,
+    7,
     {{{-562, -5805, 0, 18918, 1086, 0, 5121, -919, 11717, -2426, -10689, -7160, 20157, -519, -3220, -4635, 29707, -23405, 2678, 8734, -7824, 159, 2288, 6134, 306, 0, 0, 0, 0, 0, 0, -878, 1840, 298}}, 390500},  // log2(MOR / 1 m)
     {{{-227046, -195855, 0, -89398, 3355, 0, -414936, 80305, -40332, 132668, 523190, 31619, -71127, -13908, -26464, -163414, -294706, 247805, 140791, -93574, 372539, 84577, 11886, 277279, 222561, 1257, 27042, 3984, -3872, 39040, -3089, 6403, 37360, 79904}}, 1925726},  // rain rate, mm/h
-    {0, 0, 0, 0}};  // intervals: log2(MOR) low, high; rain low, high (Q15.16)
+    {-16328, 14129, -503008, 503033}};  // intervals: log2(MOR) low, high; rain low, high (Q15.16)
 
 }  // namespace lidarwx::models
