@@ -93,6 +93,26 @@ def decode_log(log, dbc=DEFAULT_DBC):
     return out_status, out_diag
 
 
+def contract_checks(frames, name="status"):
+    """(passed, description) for the invariants every decoded frame sequence keeps
+    (docs/can.md): every E2E CRC right, the alive counter +1 mod 15 without gaps, and for
+    status frames every weather signal NotAvailable whenever WeatherValid is 0 (the class
+    may then say NotAssessable: a frame unlike the training data)."""
+    out = [(all(f["crc_ok"] for f in frames), f"every {name} frame's E2E CRC (DBC Data ID)")]
+    gaps = [(p["counter"], q["counter"]) for p, q in zip(frames, frames[1:])
+            if (p["counter"] + 1) % 15 != q["counter"]]
+    out.append((not gaps and all(f["counter"] < 15 for f in frames),
+                f"{name} alive counter +1 mod 15 without gaps {gaps[:3]}"))
+    if name == "status":
+        not_valid = [f for f in frames if not f["valid"]]
+        out.append((all(f["weather"] in ("NotAvailable", "NotAssessable") and
+                        f["confidence"] is None and f["mor"] is None and f["rain"] is None
+                        for f in not_valid),
+                     f"weather signals NotAvailable whenever WeatherValid is 0 "
+                     f"({len(not_valid)} frames)"))
+    return out
+
+
 def fmt(v, unit, spec="{:.1f}"):
     return "-" if v is None else spec.format(v) + unit
 

@@ -14,14 +14,12 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$out"
 "$bin" dataset build "$root/tools/datasets/weather_v2.toml" --out "$out/dataset" > /dev/null 2>&1
 # The two trainings are independent: run them side by side (each is single-threaded).
-# Feature sets (docs/model-card.md, "Training"): dual lets cross-validation choose (it
-# chooses the isolated-return counts); strongest keeps all 34, because a strongest model on
-# the counts alone calls clear frames rain on one or two stray returns.
+# Both modes let cross-validation choose the feature set (docs/model-card.md, "Training");
+# the family is softmax: the SVM was not cross-validated on weather_v2 (see the model card).
 pids=()
 for mode in dual strongest; do
-  features=$([[ $mode == dual ]] && echo best || echo all)
-  "$bin" train --data "$out/dataset" --return-mode $mode --classifier best \
-    --features $features --out "$out/vlp16_$mode.lwxm" > "$out/train_$mode.txt" &
+  "$bin" train --data "$out/dataset" --return-mode $mode --classifier softmax \
+    --features best --out "$out/vlp16_$mode.lwxm" > "$out/train_$mode.txt" &
   pids+=($!)
 done
 for pid in "${pids[@]}"; do wait "$pid"; done  # set -e: a failed training fails here

@@ -93,11 +93,8 @@ def replay(lidarwx, path, port, speed=1.0, wait=True):
 
 def common_frame_checks(frames, label):
     check(len(frames) > 5, f"{label}: status frames in the log ({len(frames)})")
-    check(all(f["crc_ok"] for f in frames), f"{label}: every status frame's E2E CRC (DBC Data ID)")
-    gaps = [(p["counter"], q["counter"]) for p, q in zip(frames, frames[1:])
-            if (p["counter"] + 1) % 15 != q["counter"]]
-    check(not gaps and all(f["counter"] < 15 for f in frames),
-          f"{label}: alive counter +1 mod 15 without gaps {gaps[:3]}")
+    for ok, what in can_timeline.contract_checks(frames):
+        check(ok, f"{label}: {what}")
     dts = [q["t"] - p["t"] for p, q in zip(frames, frames[1:])]
     mean = sum(dts) / len(dts)
     # Frame-synchronous status (docs/can.md): one per revolution at 600 rpm, intervals
@@ -105,10 +102,6 @@ def common_frame_checks(frames, label):
     check(0.095 <= mean <= 0.105 and all(0.049 <= d <= 0.165 for d in dts),
           f"{label}: cycle 100 ms (mean {mean * 1000:.1f} ms, min {min(dts) * 1000:.1f}, "
           f"max {max(dts) * 1000:.1f})")
-    not_valid = [f for f in frames if not f["valid"]]
-    check(all(f["weather"] == "NotAvailable" and f["confidence"] is None and f["mor"] is None
-              and f["rain"] is None for f in not_valid),
-          f"{label}: weather signals NotAvailable whenever WeatherValid is 0 ({len(not_valid)} frames)")
 
 
 def case_weather(lidarwxd, lidarwx, work):

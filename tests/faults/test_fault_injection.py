@@ -153,25 +153,19 @@ def integrity(run, cycle=True):
     label, frames, diag = run.label, run.frames, run.diag
     check(len(frames) > 5 and len(diag) > 5,
           f"{label}: status ({len(frames)}) and diagnostics ({len(diag)}) frames in the log")
-    bad = sum(not f["crc_ok"] for f in frames) + sum(not f["crc_ok"] for f in diag)
-    check(bad == 0, f"{label}: 0 bad E2E CRC ({bad})")
     for name, seq in (("status", frames), ("diagnostics", diag)):
-        gaps = [(p["counter"], q["counter"]) for p, q in zip(seq, seq[1:])
-                if (p["counter"] + 1) % 15 != q["counter"]]
-        check(not gaps and all(f["counter"] < 15 for f in seq),
-              f"{label}: {name} alive counter +1 mod 15 without gaps {gaps[:3]}")
+        for ok, what in can_timeline.contract_checks(seq, name):
+            check(ok, f"{label}: {what}")
     if cycle and len(frames) > 1:
         dts = [q["t"] - p["t"] for p, q in zip(frames, frames[1:])]
         check(all(0.049 <= x <= 0.165 for x in dts),
               f"{label}: status intervals 49..165 ms (min {min(dts) * 1000:.0f}, "
               f"max {max(dts) * 1000:.0f})")
-    not_valid = [f for f in frames if not f["valid"]]
-    check(all(f["weather"] == "NotAvailable" and f["confidence"] is None and f["mor"] is None
-              and f["rain"] is None for f in not_valid),
-          f"{label}: weather NotAvailable whenever WeatherValid is 0 ({len(not_valid)} frames)")
     check(all(f["state"] in ("Valid", "DegradedInput") for f in frames if f["valid"]) and
-          all(f["valid"] for f in frames if f["state"] == "Valid"),
-          f"{label}: WeatherValid 1 in Valid, never outside Valid / DegradedInput")
+          all(f["valid"] or f["weather"] == "NotAssessable" for f in frames
+              if f["state"] == "Valid"),
+          f"{label}: WeatherValid 1 in Valid unless NotAssessable, never outside Valid / "
+          f"DegradedInput")
 
 
 def accounting(run, sent, kernel_drops=0):
