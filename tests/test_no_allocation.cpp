@@ -181,7 +181,7 @@ TEST(NoAllocation, CyclicTaskStepInSteadyState) {
   EXPECT_EQ(source.consumed(), packets.size());
   EXPECT_GE(task.counters().frames_classified, 25U);
   EXPECT_EQ(task.status().state, SystemState::valid);
-  EXPECT_EQ(sink.frames, 60U);  // 30 status + 30 diagnostics frames
+  EXPECT_EQ(sink.frames, 90U);  // 30 status + 30 quantities + 30 diagnostics frames
 }
 
 }  // namespace
