@@ -3,11 +3,12 @@
 how the complete frames were called: the check of docs/model-card.md that every real clear
 recording stays Clear (and is not reported NotAssessable).
 
-Usage: real_recordings_report.py LIDARWX_BINARY [--models DIR] [--work DIR] RECORDING...
-A RECORDING is a VLP-16 pcap/raw file (classified as recorded, and as dual return through
-`lidarwx simulate --clear`), an HDL-32E pcap (name containing "hdl32e": decoded by
-tools/hdl32e_to_clouds.py, then `lidarwx convert` in both return modes), or a point cloud
-file or folder `lidarwx convert` reads (.pcd, .csv, .bin: both return modes).
+Usage: real_recordings_report.py LIDARWX_BINARY [--models DIR] [--work DIR]
+           [--hdl32e PCAP]... [--clouds PATH]... [VLP16_RECORDING...]
+A VLP16_RECORDING (pcap or raw payload file) is classified as recorded, and as dual return
+through `lidarwx simulate --clear`; an --hdl32e recording is decoded by
+tools/hdl32e_to_clouds.py, and --clouds (a file or folder `lidarwx convert` reads) is
+converted, both in both return modes.
 --models DIR takes DIR/vlp16_dual.lwxm and DIR/vlp16_strongest.lwxm (default: the shipped
 models compiled into the binary). Exit status 1 when any complete frame is not clear.
 """
@@ -21,7 +22,6 @@ import sys
 import tempfile
 
 TOOLS = os.path.dirname(os.path.abspath(__file__))
-CLOUD_EXTENSIONS = (".pcd", ".csv", ".bin")
 
 
 def run(binary, *args):
@@ -37,15 +37,15 @@ def classify(binary, pcap, model):
     return collections.Counter(r["class"] for r in rows if r["complete"] == "1")
 
 
-def variants(binary, recording, work):
+def variants(binary, recording, kind, work):
     """(label, return mode, pcap) for every way a recording is classified."""
     base = os.path.basename(recording.rstrip("/"))
-    if "hdl32e" in base and recording.endswith(".pcap"):
+    if kind == "hdl32e":
         clouds = os.path.join(work, base + ".clouds")
         subprocess.run([sys.executable, os.path.join(TOOLS, "hdl32e_to_clouds.py"), recording,
                         clouds], check=True, capture_output=True)
         recording = clouds
-    if os.path.isdir(recording) or recording.endswith(CLOUD_EXTENSIONS):
+    if kind != "vlp16":
         for mode in ("dual", "strongest"):
             out = os.path.join(work, "%s.%s.pcap" % (base, mode))
             run(binary, "convert", recording, "--out", out, "--return-mode", mode)
@@ -60,7 +60,9 @@ def variants(binary, recording, work):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("binary")
-    parser.add_argument("recordings", nargs="+")
+    parser.add_argument("recordings", nargs="*")
+    parser.add_argument("--hdl32e", action="append", default=[])
+    parser.add_argument("--clouds", action="append", default=[])
     parser.add_argument("--models")
     parser.add_argument("--work")
     args = parser.parse_args()
@@ -69,8 +71,10 @@ def main():
     failed = False
     print("| recording | input | mode | complete frames | calls |")
     print("|---|---|---|---:|---|")
-    for recording in args.recordings:
-        for label, mode, pcap in variants(args.binary, recording, work):
+    inputs = ([(r, "vlp16") for r in args.recordings] + [(r, "hdl32e") for r in args.hdl32e] +
+              [(r, "clouds") for r in args.clouds])
+    for recording, kind in inputs:
+        for label, mode, pcap in variants(args.binary, recording, kind, work):
             model = os.path.join(args.models, "vlp16_%s.lwxm" % mode) if args.models else None
             calls = classify(args.binary, pcap, model)
             total = sum(calls.values())
