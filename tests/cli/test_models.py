@@ -26,8 +26,8 @@ def check(name, condition, detail=""):
 
 COLUMNS = ["frame", "start_time", "complete", "class", "confidence", "p_clear", "p_rain",
            "p_fog", "score_clear", "score_rain", "score_fog", "mor_m", "rain_mm_h",
-           "assessable", "novelty_reason", "novelty_distance", "novelty_feature",
-           "mor_low_m", "mor_high_m", "rain_low_mm_h", "rain_high_mm_h"]
+           "mor_low_m", "mor_high_m", "rain_low_mm_h", "rain_high_mm_h",
+           "assessable", "novelty_reason", "novelty_distance", "novelty_feature"]
 einride = os.path.join(DATA, "einride_strongest_400pkts.bin")
 dual_model = os.path.join(ROOT, "models", "vlp16_dual.lwxm")
 strongest_model = os.path.join(ROOT, "models", "vlp16_strongest.lwxm")
