@@ -75,8 +75,9 @@ TEST_F(Training, SeparableDataReachesMeanIouOneOnTheTestSplit) {
   const TrainResult result = train_model(select_split(all_, "train"));
   EXPECT_EQ(result.cv.size(), kCostGrid.size() * kFeatureSets.size());
   // The classes differ only in three of the paper's features: the counts alone cannot
-  // separate them, so cross-validation must choose all features.
-  EXPECT_EQ(result.features, FeatureSet::all);
+  // separate them, so cross-validation must choose a set with the paper's features: the
+  // smaller of the two, paper-isolated (the version-4 additions carry no extra signal here).
+  EXPECT_EQ(result.features, FeatureSet::paper_isolated);
   EXPECT_EQ(result.clipped, 0U);
   const std::vector<Frame> test = select_split(all_, "test");
   const EvalResult eval = evaluate(result.device, test, &result.float_model);
@@ -162,6 +163,9 @@ TEST_F(Training, AFeatureOutsideTheSetGetsWeightZero) {
   EXPECT_FALSE(uses(FeatureSet::isolated_returns, kPaperFeatureCount - 1));
   EXPECT_TRUE(uses(FeatureSet::isolated_returns, kPaperFeatureCount));
   EXPECT_TRUE(uses(FeatureSet::all, 0));
+  EXPECT_TRUE(uses(FeatureSet::paper_isolated, 0));
+  EXPECT_TRUE(uses(FeatureSet::paper_isolated, kFirstRobustFeature - 1));
+  EXPECT_FALSE(uses(FeatureSet::paper_isolated, kFirstRobustFeature));
 }
 
 TEST_F(Training, GroupedFoldsNeverSplitASource) {

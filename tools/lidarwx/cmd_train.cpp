@@ -45,10 +45,11 @@ Command add_train_command(CLI::App& app) {
   cmd->add_option("--features", a->features,
                   "Features the class scores may use: all (every feature), isolated (the 18 "
                   "isolated-return counts), robust (the counts over all intensities, the "
-                  "whole-revolution attenuation features, the relative intensity), or best "
-                  "(each cross-validated; the simplest set within one standard error of the "
-                  "best, in the order isolated, robust, all)")
-      ->check(CLI::IsMember({"all", "isolated", "robust", "best"}))
+                  "whole-revolution attenuation features, the relative intensity), paper-isolated "
+                  "(the paper's 16 and the 18 isolated counts: feature version 3's set), or "
+                  "best (each cross-validated; the simplest set within one standard error of "
+                  "the best, in the order isolated, robust, paper-isolated, all)")
+      ->check(CLI::IsMember({"all", "isolated", "robust", "paper-isolated", "best"}))
       ->capture_default_str();
   cmd->add_flag("--novelty-only", a->novelty_only,
                  "Keep the shipped model's scaling and heads for this return mode and fit only "
@@ -108,12 +109,13 @@ Command add_train_command(CLI::App& app) {
     if (a->features == "all") sets = {train::FeatureSet::all};
     if (a->features == "isolated") sets = {train::FeatureSet::isolated_returns};
     if (a->features == "robust") sets = {train::FeatureSet::robust};
+    if (a->features == "paper-isolated") sets = {train::FeatureSet::paper_isolated};
     train::TrainResult result = train::train_model(frames, family, sets);
     result.novelty = train::fit_novelty(frames, &result.device, a->novelty);  // the options given
     std::printf("training frames: %zu, folds (sources): %zu\n", frames.size(),
                 train::source_folds(frames).size());
     for (const train::CvScore& score : result.cv) {
-      std::printf("%-8s %-7s C = %-6g  cross-validated mean IoU = %.4f +- %.4f\n",
+      std::printf("%-14s %-7s C = %-6g  cross-validated mean IoU = %.4f +- %.4f\n",
                   train::to_string(score.features), train::to_string(score.classifier),
                   score.cost, score.mean_iou, score.standard_error);
     }

@@ -53,6 +53,7 @@ const char* to_string(FeatureSet set) {
   switch (set) {
     case FeatureSet::isolated_returns: return "isolated";
     case FeatureSet::robust: return "robust";
+    case FeatureSet::paper_isolated: return "paper-isolated";
     case FeatureSet::all: return "all";
   }
   return "?";
@@ -63,6 +64,7 @@ bool uses(FeatureSet set, std::size_t feature) {
     case FeatureSet::isolated_returns:
       return feature >= kPaperFeatureCount && feature < kFirstRobustFeature;
     case FeatureSet::robust: return feature >= kFirstRobustFeature && feature < kFeatureCount;
+    case FeatureSet::paper_isolated: return feature < kFirstRobustFeature;
     case FeatureSet::all: return feature < kFeatureCount;
   }
   return false;

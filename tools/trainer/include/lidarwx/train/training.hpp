@@ -70,10 +70,14 @@ enum class FeatureSet : std::uint8_t {
   /// the isolated counts over all intensities, the whole-revolution attenuation features
   /// and the ROI intensity relative to the frame's own reference.
   robust,
+  /// The paper's 16 features and the 18 isolated-return counts: the set of feature
+  /// version 3, without the version-4 additions.
+  paper_isolated,
   all,  ///< every feature
 };
-inline constexpr std::array<FeatureSet, 3> kFeatureSets = {
-    FeatureSet::isolated_returns, FeatureSet::robust, FeatureSet::all};
+inline constexpr std::array<FeatureSet, 4> kFeatureSets = {
+    FeatureSet::isolated_returns, FeatureSet::robust, FeatureSet::paper_isolated,
+    FeatureSet::all};
 const char* to_string(FeatureSet set);
 bool uses(FeatureSet set, std::size_t feature);
 
