@@ -84,6 +84,26 @@ TEST_F(Training, SeparableDataReachesMeanIouOneOnTheTestSplit) {
   EXPECT_EQ(eval.frames, test.size());
   EXPECT_DOUBLE_EQ(eval.device.mean_iou(), 1.0);
   EXPECT_EQ(eval.agreement, eval.frames);
+  for (std::size_t t = 0; t < kClassCount; ++t) {
+    std::size_t row = 0;
+    for (const std::size_t n : eval.reported[t]) row += n;
+    EXPECT_EQ(row, eval.device.samples(t));
+    EXPECT_EQ(eval.reported[t][kClassCount], eval.not_assessable[t]);
+  }
+
+  // Every feature far outside the training range: each frame is reported not assessable,
+  // apart from the argmax table, and no MOR or rain-rate error is scored on such frames.
+  std::vector<Frame> unlike = test;
+  for (Frame& f : unlike) {
+    for (double& x : f.features.value) x = 1000.0 + 50.0 * x;
+  }
+  const EvalResult odd = evaluate(result.device, unlike, &result.float_model);
+  ASSERT_EQ(odd.frames, unlike.size());
+  for (std::size_t t = 0; t < kClassCount; ++t) {
+    EXPECT_EQ(odd.reported[t][kClassCount], odd.device.samples(t)) << "class " << t;
+  }
+  EXPECT_TRUE(odd.mor_mae.empty());
+  EXPECT_TRUE(odd.rain_mae.empty());
 }
 
 // Two folds: the leave-one-out scores are the other fold's mean IoU, so the jackknife

@@ -137,6 +137,14 @@ Command add_eval_command(CLI::App& app) {
     std::printf("not assessable (novelty check): %zu/%zu frames (truth clear %zu, rain %zu, "
                 "fog %zu)\n", r.not_assessable[0] + r.not_assessable[1] + r.not_assessable[2],
                 r.frames, r.not_assessable[0], r.not_assessable[1], r.not_assessable[2]);
+    // What the CAN status sees; the tables above score the argmax, the classifier alone.
+    std::printf("reported with the novelty check (rows truth; errors and intervals below: "
+                "assessable frames only):\n%-6s %8s %8s %8s %15s\n", "", "clear", "rain", "fog",
+                "not_assessable");
+    for (std::size_t t = 0; t < kClassCount; ++t) {
+      std::printf("%-6s %8zu %8zu %8zu %15zu\n", to_string(static_cast<WeatherClass>(t)),
+                  r.reported[t][0], r.reported[t][1], r.reported[t][2], r.reported[t][3]);
+    }
     for (const auto& [mor, mae] : r.mor_mae) {
       std::printf("fog MOR %5g m: mean absolute error of the MOR estimate %7.1f m\n", mor, mae);
     }
@@ -145,8 +153,8 @@ Command add_eval_command(CLI::App& app) {
                   rate, mae);
     }
     if ((model.regression_heads & kHeadIntervals) != 0) {
-      print_coverage_table("fog MOR (frames called fog)", "m", r.mor_coverage);
-      print_coverage_table("rain rate (frames called rain)", "mm/h", r.rain_coverage);
+      print_coverage_table("fog MOR (assessable frames called fog)", "m", r.mor_coverage);
+      print_coverage_table("rain rate (assessable frames called rain)", "mm/h", r.rain_coverage);
     }
     print_errors_by_group(r);
     const train::KnnClassifier knn(training, a->k);

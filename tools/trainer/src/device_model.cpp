@@ -174,15 +174,19 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
     const WeatherDecision decision = classify(q, model);
     result.device.add(frame.cls, decision.cls);
     ++result.frames;
-    if (!decision.novelty.assessable) {
+    const bool assessable = decision.novelty.assessable;
+    if (!assessable) {
       ++result.not_assessable[static_cast<std::size_t>(frame.cls)];
     }
+    ++result.reported[static_cast<std::size_t>(frame.cls)]
+                     [assessable ? static_cast<std::size_t>(decision.cls) : kClassCount];
     confidence.push_back(static_cast<double>(decision.confidence_q16) / 65536.0);
     correct.push_back(decision.cls == frame.cls);
     EvalResult::GroupResult& group = groups[group_name(frame)];
     group.truth = frame.cls;
     ++group.called[static_cast<std::size_t>(decision.cls)];
-    if (frame.cls == WeatherClass::fog && decision.cls == WeatherClass::fog && frame.mor_m > 0.0) {
+    if (assessable && frame.cls == WeatherClass::fog && decision.cls == WeatherClass::fog &&
+        frame.mor_m > 0.0) {
       auto& e = mor_error[frame.mor_m];
       e.first += std::fabs(static_cast<double>(decision.mor_m) - frame.mor_m);
       ++e.second;
@@ -193,7 +197,7 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
                                                static_cast<double>(decision.mor_m)});
       }
     }
-    if (frame.cls == WeatherClass::rain && decision.cls == WeatherClass::rain) {
+    if (assessable && frame.cls == WeatherClass::rain && decision.cls == WeatherClass::rain) {
       auto& e = rain_error[frame.rain_mm_h];
       e.first += std::fabs(static_cast<double>(decision.rain_rate_q8) / 256.0 - frame.rain_mm_h);
       ++e.second;

@@ -318,8 +318,13 @@ struct EvalResult {
   /// Frames the novelty check called not assessable, by true class (the confusion matrix
   /// still counts their argmax class, so it measures the classifier alone).
   std::array<std::size_t, kClassCount> not_assessable{};
+  /// What the status reports, rows truth: columns clear, rain, fog for assessable frames and
+  /// a last column for not-assessable ones (issue 12's goals count those apart).
+  std::array<std::array<std::size_t, kClassCount + 1>, kClassCount> reported{};
   std::vector<std::pair<double, double>> mor_mae;   ///< (MOR, MAE m), ascending
   std::vector<std::pair<double, double>> rain_mae;  ///< (rate, MAE mm/h), ascending
+  /// The errors above and these intervals count assessable frames only: a not-assessable
+  /// frame carries no MOR or rain rate.
   /// Device intervals on the frames called right (model with kHeadIntervals only).
   CoverageReport mor_coverage;
   CoverageReport rain_coverage;
