@@ -80,7 +80,8 @@ int main(int argc, char** argv) {
     ++frames;
   }
   const double span = frames > 1 ? last_t - first_t : 0;
-  const int expected = static_cast<int>(seconds * 10) - 3;
+  // At least as many frames as the slowest mean cycle allowed below gives (115 ms).
+  const int expected = static_cast<int>(seconds / 0.115) - 1;
   // The VM runs under software emulation on a shared host: single frames may arrive late
   // (a 250 ms stall of the emulated CPU was seen in CI), so only the mean cycle is checked
   // here; the per-frame cycle is checked on the host by the daemon_loopback test.
