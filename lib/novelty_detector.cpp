@@ -27,17 +27,25 @@ struct ClassDistance {
 
 ClassDistance class_distance(const std::array<std::int32_t, kFeatureCount>& z,
                              const NoveltyGaussian& g) {
+  // Only the active rows count: a feature the class heads do not use has W(i, i) = 0 and,
+  // checked by novelty_in_range, a zero row and column, so skipping it is exact.
+  std::array<std::uint8_t, kFeatureCount> active{};
+  std::size_t n = 0;
   std::array<std::int64_t, kFeatureCount> e{};
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
-    e[f] = static_cast<std::int64_t>(z[f]) - g.mean_q16[f];  // |e| <= 2^24 (checked tables)
+    if (g.whiten_q16[novelty_triangle_index(f, f)] != 0) {
+      active[n++] = static_cast<std::uint8_t>(f);
+      e[f] = static_cast<std::int64_t>(z[f]) - g.mean_q16[f];  // |e| <= 2^24 (checked tables)
+    }
   }
   ClassDistance out;
-  std::int64_t top = -1;
-  for (std::size_t i = 0; i < kFeatureCount; ++i) {
-    std::int64_t acc = 0;
+  std::int64_t top = 0;  // the first row with the largest y_i^2; row 0 when every y_i is 0
+  for (std::size_t a = 0; a < n; ++a) {
+    const std::size_t i = active[a];
     const std::size_t row = novelty_triangle_index(i, 0);
-    for (std::size_t j = 0; j <= i; ++j) {
-      acc += static_cast<std::int64_t>(g.whiten_q16[row + j]) * e[j];
+    std::int64_t acc = 0;
+    for (std::size_t b = 0; b <= a; ++b) {
+      acc += static_cast<std::int64_t>(g.whiten_q16[row + active[b]]) * e[active[b]];
     }
     const std::int64_t y = clamp64(rshift_round(acc, 16), kNoveltyYLimitQ16);
     const std::int64_t y2 = y * y;
@@ -74,6 +82,18 @@ bool novelty_in_range(const NoveltyModel& model) {
     for (const std::int32_t m : g.mean_q16) {
       if (m > kNoveltyMeanLimitQ16 || m < -kNoveltyMeanLimitQ16) {
         return false;
+      }
+    }
+    // An inactive feature (W(f, f) = 0) has a zero row and column: assess_novelty skips it.
+    for (std::size_t f = 0; f < kFeatureCount; ++f) {
+      if (g.whiten_q16[novelty_triangle_index(f, f)] != 0) {
+        continue;
+      }
+      for (std::size_t k = 0; k < kFeatureCount; ++k) {
+        const std::size_t at = k < f ? novelty_triangle_index(f, k) : novelty_triangle_index(k, f);
+        if (g.whiten_q16[at] != 0) {
+          return false;
+        }
       }
     }
   }

@@ -97,6 +97,57 @@ TEST(NoveltyDetector, DistanceAgreesWithDoubleReference) {
               worst_relative, rows_equal, kCases);
 }
 
+// The device skips inactive features (W(f, f) = 0, zero row and column). Against the
+// straight full-triangle sum in the same integer arithmetic: bit for bit the same distance
+// and the same top row, whatever subset is inactive.
+TEST(NoveltyDetector, InactiveFeaturesAreSkippedBitExactly) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> zd(-6.0, 6.0);
+  std::bernoulli_distribution inactive(0.6);
+  for (int k = 0; k < 500; ++k) {
+    NoveltyModel m = random_model(rng);
+    for (NoveltyGaussian& g : m.classes) {
+      for (std::size_t f = 0; f < kFeatureCount; ++f) {
+        if (k % 50 != 0 && !inactive(rng)) continue;  // every 50th case: all inactive
+        for (std::size_t j = 0; j < kFeatureCount; ++j) {
+          g.whiten_q16[j <= f ? novelty_triangle_index(f, j) : novelty_triangle_index(j, f)] = 0;
+        }
+      }
+    }
+    ASSERT_TRUE(novelty_in_range(m));
+    std::array<std::int32_t, kFeatureCount> z{};
+    for (std::int32_t& v : z) v = q16(zd(rng));
+    std::int64_t best = INT64_MAX;
+    std::size_t best_row = 0;
+    for (const NoveltyGaussian& g : m.classes) {
+      std::int64_t d2 = 0, top = -1;
+      std::size_t row = 0;
+      for (std::size_t i = 0; i < kFeatureCount; ++i) {
+        std::int64_t acc = 0;
+        for (std::size_t j = 0; j <= i; ++j) {
+          acc += static_cast<std::int64_t>(g.whiten_q16[novelty_triangle_index(i, j)]) *
+                 (static_cast<std::int64_t>(z[j]) - g.mean_q16[j]);
+        }
+        std::int64_t y = (acc >> 16) + ((acc >> 15) & 1);
+        y = std::clamp<std::int64_t>(y, -kNoveltyYLimitQ16, kNoveltyYLimitQ16);
+        d2 += y * y;
+        if (y * y > top) {
+          top = y * y;
+          row = i;
+        }
+      }
+      if (d2 < best) {
+        best = d2;
+        best_row = row;
+      }
+    }
+    const std::int64_t want_q16 = (best >> 16) + ((best >> 15) & 1);
+    const NoveltyResult got = assess_novelty(z, m);
+    ASSERT_EQ(got.distance_q16, want_q16 > INT32_MAX ? INT32_MAX : want_q16) << "case " << k;
+    ASSERT_EQ(got.feature, best_row) << "case " << k;
+  }
+}
+
 TEST(NoveltyDetector, NearestClassDecides) {
   NoveltyModel m;
   m.distance_threshold_q16 = q16(4.0);
@@ -180,6 +231,15 @@ TEST(NoveltyDetector, TableRanges) {
   m.classes[1].mean_q16[0] = kNoveltyMeanLimitQ16 + 1;
   EXPECT_FALSE(novelty_in_range(m));
   m.classes[1].mean_q16[0] = -kNoveltyMeanLimitQ16;
+  EXPECT_TRUE(novelty_in_range(m));
+  // An inactive feature (zero diagonal) with a weight left in its row or its column.
+  m = NoveltyModel{};
+  m.classes[2].whiten_q16[novelty_triangle_index(5, 3)] = 1;  // row 5; W(5, 5) = 0
+  EXPECT_FALSE(novelty_in_range(m));
+  m.classes[2].whiten_q16[novelty_triangle_index(5, 5)] = 1;  // feature 5 active: fine,
+  m.classes[2].whiten_q16[novelty_triangle_index(3, 3)] = 0;  // but W(5, 3) is in column 3
+  EXPECT_FALSE(novelty_in_range(m));
+  m.classes[2].whiten_q16[novelty_triangle_index(3, 3)] = 1;
   EXPECT_TRUE(novelty_in_range(m));
 }
 
@@ -277,6 +337,8 @@ TEST(NoveltyModelFile, BadBlockValuesAreOutOfRange) {
       {"mean of class 2 beyond -128",
        block + 4 + 8 * kFeatureCount + 2 * 4 * (kFeatureCount + kNoveltyTriangle) + 4 * 3,
        INT32_MIN},
+      {"feature 3 of class 0 inactive (W(3, 3) = 0) with weights left in its row and column",
+       block + 4 + 8 * kFeatureCount + 4 * kFeatureCount + 4 * novelty_triangle_index(3, 3), 0},
   };
   for (const Case& c : cases) {
     std::vector<std::uint8_t> bad = good;

@@ -21,8 +21,11 @@
 //     |W e| <= 2^31 * 2^24 = 2^55 per term, kFeatureCount terms < 2^61: no int64 overflow;
 //   d_c^2 = sum_i int64(y_i)^2 in Q32.32: y_i^2 <= 2^48, kFeatureCount terms < 2^54;
 //   distance_q16 = sat32(rshift(d^2, 16)) (Q16.16, saturates at 32768.0).
-// No heap, no floating point. Time: kClassCount * kFeatureCount * (kFeatureCount + 3) / 2
-// multiply-adds per frame.
+// A feature with W_c(f, f) = 0 is inactive in class c: its row and column must be zero
+// (novelty_in_range), and the distance skips it exactly. The trainer leaves every feature
+// the class heads do not use inactive.
+// No heap, no floating point. Time: kClassCount * (kFeatureCount + U (U + 1) / 2)
+// multiply-adds and checks per frame for U active features (U <= kFeatureCount).
 #pragma once
 
 #include <array>
