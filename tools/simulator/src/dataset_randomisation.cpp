@@ -27,8 +27,6 @@ struct Field {
   double max;
 };
 
-constexpr double kInf = 1e300;
-
 const Field<PhysicsVariant> kPhysicsFields[] = {
     {"threshold_scale", &PhysicsVariant::threshold_scale, 1e-3, 1e3},
     {"near_field_m", &PhysicsVariant::near_field_m, 0.0, 1e3},
