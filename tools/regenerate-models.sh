@@ -16,8 +16,8 @@ mkdir -p "$out"
 # The two trainings are independent: run them side by side (each is single-threaded).
 # The shipped models are still trained on weather_v1 (docs/model-card.md, "Issue 12: why the
 # shipped models are not trained on weather_v2": models trained on v2 call a real clear
-# recording rain). Softmax on the 18 isolated-return counts in both modes: the set that
-# cross-validated best in each (docs/model-card.md, "Training"); only C is cross-validated
+# recording rain). Softmax on the 18 isolated-return counts in both modes, the set chosen in
+# docs/model-card.md, "The shipped models (feature version 4)"; only C is cross-validated
 # here, to keep the regeneration short.
 pids=()
 for mode in dual strongest; do

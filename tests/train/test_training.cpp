@@ -84,11 +84,20 @@ TEST_F(Training, SeparableDataReachesMeanIouOneOnTheTestSplit) {
   EXPECT_EQ(eval.frames, test.size());
   EXPECT_DOUBLE_EQ(eval.device.mean_iou(), 1.0);
   EXPECT_EQ(eval.agreement, eval.frames);
+  // The not-assessable column against the device's own verdicts, frame by frame.
+  std::array<std::size_t, kClassCount> refused{};
+  for (const Frame& f : test) {
+    QuantizedFeatures q;
+    ASSERT_EQ(quantize_features(f.features, result.device, &q, nullptr), Status::ok);
+    if (!classify(q, result.device).novelty.assessable) {
+      ++refused[static_cast<std::size_t>(f.cls)];
+    }
+  }
   for (std::size_t t = 0; t < kClassCount; ++t) {
     std::size_t row = 0;
     for (const std::size_t n : eval.reported[t]) row += n;
     EXPECT_EQ(row, eval.device.samples(t));
-    EXPECT_EQ(eval.reported[t][kClassCount], eval.not_assessable[t]);
+    EXPECT_EQ(eval.not_assessable(t), refused[t]);
   }
 
   // Every feature far outside the training range: each frame is reported not assessable,

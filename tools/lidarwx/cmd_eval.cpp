@@ -135,15 +135,15 @@ Command add_eval_command(CLI::App& app) {
                 static_cast<double>(r.max_score_error_q32) / 4294967296.0, r.clipped);
     std::printf("expected calibration error of the confidence (10 bins): %.4f\n", r.ece);
     std::printf("not assessable (novelty check): %zu/%zu frames (truth clear %zu, rain %zu, "
-                "fog %zu)\n", r.not_assessable[0] + r.not_assessable[1] + r.not_assessable[2],
-                r.frames, r.not_assessable[0], r.not_assessable[1], r.not_assessable[2]);
+                "fog %zu)\n", r.not_assessable(0) + r.not_assessable(1) + r.not_assessable(2),
+                r.frames, r.not_assessable(0), r.not_assessable(1), r.not_assessable(2));
     // What the CAN status sees; the tables above score the argmax, the classifier alone.
     std::printf("reported with the novelty check (rows truth; errors and intervals below: "
                 "assessable frames only):\n%-6s %8s %8s %8s %15s\n", "", "clear", "rain", "fog",
                 "not_assessable");
     for (std::size_t t = 0; t < kClassCount; ++t) {
       std::printf("%-6s %8zu %8zu %8zu %15zu\n", to_string(static_cast<WeatherClass>(t)),
-                  r.reported[t][0], r.reported[t][1], r.reported[t][2], r.reported[t][3]);
+                  r.reported[t][0], r.reported[t][1], r.reported[t][2], r.not_assessable(t));
     }
     for (const auto& [mor, mae] : r.mor_mae) {
       std::printf("fog MOR %5g m: mean absolute error of the MOR estimate %7.1f m\n", mor, mae);

@@ -175,9 +175,6 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
     result.device.add(frame.cls, decision.cls);
     ++result.frames;
     const bool assessable = decision.novelty.assessable;
-    if (!assessable) {
-      ++result.not_assessable[static_cast<std::size_t>(frame.cls)];
-    }
     ++result.reported[static_cast<std::size_t>(frame.cls)]
                      [assessable ? static_cast<std::size_t>(decision.cls) : kClassCount];
     confidence.push_back(static_cast<double>(decision.confidence_q16) / 65536.0);

@@ -312,15 +312,15 @@ bool read_model_file(const std::string& path, const ModelIdentity& expected,
 struct EvalResult {
   Confusion device;            ///< quantize_features + classify
   double ece = 0.0;            ///< of the device confidence (10 bins)
+  /// What the status reports, rows truth: columns clear, rain, fog for assessable frames and
+  /// a last column for not-assessable ones (issue 12's goals count those apart). The
+  /// confusion matrix above still counts their argmax class: it measures the classifier.
+  std::array<std::array<std::size_t, kClassCount + 1>, kClassCount> reported{};
+  /// Frames of this true class the novelty check called not assessable.
+  std::size_t not_assessable(std::size_t truth) const { return reported[truth][kClassCount]; }
   /// Mean absolute error of the device estimates per condition level: fog frames by MOR
   /// (estimate in m, when the frame was called fog) and rain frames by rate (mm/h, when
   /// called rain). key = the simulated MOR or rate.
-  /// Frames the novelty check called not assessable, by true class (the confusion matrix
-  /// still counts their argmax class, so it measures the classifier alone).
-  std::array<std::size_t, kClassCount> not_assessable{};
-  /// What the status reports, rows truth: columns clear, rain, fog for assessable frames and
-  /// a last column for not-assessable ones (issue 12's goals count those apart).
-  std::array<std::array<std::size_t, kClassCount + 1>, kClassCount> reported{};
   std::vector<std::pair<double, double>> mor_mae;   ///< (MOR, MAE m), ascending
   std::vector<std::pair<double, double>> rain_mae;  ///< (rate, MAE mm/h), ascending
   /// The errors above and these intervals count assessable frames only: a not-assessable
