@@ -48,6 +48,7 @@ add_library(lidarwx_device STATIC
   lib/names.cpp
   lib/novelty_detector.cpp
   lib/roi.cpp
+  lib/roi_return_test.cpp
   lib/sensor_detector.cpp
   lib/sensor_model.cpp
   lib/sensor_pipeline.cpp

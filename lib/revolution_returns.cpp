@@ -39,7 +39,7 @@ void RevolutionReturns::configure(const LaserGeometry& geometry) {
 
 void RevolutionReturns::reset() {
   groups_ = 0;
-  empty_ = {};
+  empty_per_laser_ = {};
   range_histogram_ = {};
   intensity_histogram_ = {};
 }
@@ -50,24 +50,31 @@ RevolutionSummary RevolutionReturns::summary() const {
   const std::uint32_t firings_per_laser = groups_ * 2U;
   for (std::size_t b = 0; b < kElevationBands; ++b) {
     out.firings[b] = firings_per_laser * lasers_in_band_[b];
-    out.empty[b] = empty_[b];
   }
+  std::uint32_t empty = 0;
+  for (std::size_t k = 0; k < vlp16::kLasers; ++k) {
+    out.empty[band_[k]] += empty_per_laser_[k];
+    empty += empty_per_laser_[k];
+  }
+  // add_firing() put the empty firings in bin 0: take them out.
+  std::array<std::uint32_t, kRangeBins> ranges = range_histogram_;
+  ranges[0] -= empty;
   for (std::size_t b = 0; b < kRangeBins; ++b) {
-    out.returns += range_histogram_[b];
-    out.far[0] += b >= kFarBinsM[0] ? range_histogram_[b] : 0U;
-    out.far[1] += b >= kFarBinsM[1] ? range_histogram_[b] : 0U;
+    out.returns += ranges[b];
+    out.far[0] += b >= kFarBinsM[0] ? ranges[b] : 0U;
+    out.far[1] += b >= kFarBinsM[1] ? ranges[b] : 0U;
   }
   if (out.returns > 0U) {
-    out.range_p50_bin = bin_of_rank(range_histogram_, nearest_rank(out.returns, 50));
-    out.range_p90_bin = bin_of_rank(range_histogram_, nearest_rank(out.returns, 90));
+    out.range_p50_bin = bin_of_rank(ranges, nearest_rank(out.returns, 50));
+    out.range_p90_bin = bin_of_rank(ranges, nearest_rank(out.returns, 90));
   }
-  for (const std::uint32_t c : intensity_histogram_) {
-    out.reference_returns += c;
+  for (std::size_t v = 0; v < kNotReference; ++v) {
+    out.reference_returns += intensity_histogram_[v];
   }
   if (out.reference_returns > 0U) {
     // The median's byte: the first whose cumulative count reaches half of them.
     std::uint32_t below = 0;
-    for (std::size_t v = 0; v < intensity_histogram_.size(); ++v) {
+    for (std::size_t v = 0; v < kNotReference; ++v) {
       const std::uint32_t at = intensity_histogram_[v];
       if (at > 0U && 2U * std::uint64_t{below + at} >= out.reference_returns) {
         out.reference_median_byte = static_cast<std::uint32_t>(v);

@@ -89,6 +89,7 @@ Status SensorPipeline::configure(const PipelineConfig& config) {
   sensor_ = config.sensor;
   geometry_ = sensor_ == SensorModel::unknown ? &kVlp16Geometry : laser_geometry(sensor_);
   prefilter_.configure(config_.roi, *geometry_);
+  roi_test_.configure(config_.roi, *geometry_);
   accumulator_.reset();
   isolated_.reset();
   revolution_.configure(*geometry_);
@@ -151,22 +152,27 @@ struct SensorPipeline::PointVisitor {
   }
 };
 
-// Out of line: the unrolled loops call it from 96 places, and it is the rare path.
-[[gnu::noinline]] void SensorPipeline::add_if_inside(std::uint32_t record, std::uint16_t distance_raw,
-                                   std::uint8_t intensity, std::uint16_t azimuth,
-                                   std::uint16_t step, std::uint8_t echo) {
-  const Point p = vlp16::make_point(*geometry_, record & 15U, distance_raw, intensity,
-                                    vlp16::interpolate_azimuth(azimuth, step, record), echo);
-  if (config_.roi.contains(p)) {
-    accumulator_.add(p);
-    isolated_.add(p);
+// Out of line: the unrolled loops call it from 96 places, and only for the records the
+// prefilter lets through. The echo is a template parameter, so each clone knows its
+// accumulator group and isolation set.
+template <std::uint8_t kEcho>
+[[gnu::noinline]] void SensorPipeline::add_if_inside(std::uint32_t record,
+                                                     std::uint16_t distance_raw,
+                                                     std::uint8_t intensity,
+                                                     std::uint16_t azimuth, std::uint16_t step) {
+  Point p{};
+  if (roi_test_.inside(record & 15U, distance_raw, intensity,
+                       vlp16::interpolate_azimuth(azimuth, step, record), kEcho, p)) {
+    accumulator_.add_echo<kEcho>(p);
+    isolated_.add_echo<kEcho>(p);
   }
 }
 
 // The hot path without a point buffer: the same traversal and dual-return rule as
-// vlp16::walk_returns, specialised so that a record the prefilter rejects costs a load and
-// a comparison (a dual pair: two loads, one comparison of their minimum). The 16 records
-// of a firing sequence are unrolled; the mode is a template parameter, not a test per record.
+// vlp16::walk_returns, specialised so that each record is read once for both the
+// whole-revolution counts and the ROI, and a record the prefilter rejects costs a
+// comparison (a dual pair: one comparison of the two distances' minimum). The 32 records
+// of a group are unrolled; the mode is a template parameter, not a test per record.
 template <bool kDual>
 void SensorPipeline::accumulate_groups(const std::uint8_t* payload,
                                        const vlp16::PacketLayout& layout) {
@@ -177,31 +183,35 @@ void SensorPipeline::accumulate_groups(const std::uint8_t* payload,
     const std::uint16_t max_raw = prefilter_.max_distance_raw(az);
     const std::size_t first_block = kDual ? 2U * g : g;
     const std::uint8_t* rec = vlp16::record_at(payload, first_block, 0);
-    revolution_.add_group(rec, kDual);
+    revolution_.begin_group();
 #pragma GCC unroll 32
     for (std::uint32_t k = 0; k < vlp16::kRecordsPerBlock; ++k, rec += vlp16::kRecordSize) {
       const std::uint16_t d = vlp16::read_u16(rec);
       const auto d_out = static_cast<std::uint16_t>(d - 1U);  // 0 wraps to 65535
       if constexpr (!kDual) {
+        revolution_.add_firing(k, d, rec[2]);
         if (d_out < max_raw) {
-          add_if_inside(k, d, rec[2], az, step, kEcho1);
+          add_if_inside<kEcho1>(k, d, rec[2], az, step);
         }
       } else {
         const std::uint8_t* strongest = rec + vlp16::kBlockSize;
         const std::uint16_t ds = vlp16::read_u16(strongest);
         const auto ds_out = static_cast<std::uint16_t>(ds - 1U);
+        // The firing's strongest return, or its last if it has no strongest.
+        const bool use_last = ds == 0U;
+        revolution_.add_firing(k, use_last ? d : ds, use_last ? rec[2] : strongest[2]);
         if ((d_out < ds_out ? d_out : ds_out) >= max_raw) {
           continue;  // neither return can lie in the ROI
         }
         if (ds == d) {
-          add_if_inside(k, d, strongest[2], az, step, kEchoBoth);
+          add_if_inside<kEchoBoth>(k, d, strongest[2], az, step);
           continue;
         }
         if (ds_out < max_raw) {
-          add_if_inside(k, ds, strongest[2], az, step, kEcho1);
+          add_if_inside<kEcho1>(k, ds, strongest[2], az, step);
         }
         if (d_out < max_raw) {
-          add_if_inside(k, d, rec[2], az, step, kEcho2);
+          add_if_inside<kEcho2>(k, d, rec[2], az, step);
         }
       }
     }
@@ -218,6 +228,7 @@ SensorModel SensorPipeline::resolve_sensor(std::uint8_t product_byte, std::uint3
     // First decision: adopt the model's geometry (O(360), once per stream).
     geometry_ = laser_geometry(detected);
     prefilter_.configure(config_.roi, *geometry_);
+    roi_test_.configure(config_.roi, *geometry_);
     revolution_.configure(*geometry_);
   }
   sensor_ = detected;

@@ -52,6 +52,7 @@ lidarwx_test(lidarwx_unit_tests
   test_isolated_returns.cpp
   test_revolution_returns.cpp
   test_accumulator_bounds.cpp
+  test_roi_return_test.cpp
   test_pipeline_config.cpp
   test_weather_model.cpp
   test_novelty_detector.cpp)

@@ -12,9 +12,10 @@
 # 400 and 1200: one and three passes over each 400-packet set), and
 #   instructions per packet = (Ir(N2) - Ir(N1)) / (N2 - N1),
 # which cancels start-up, set-up (both runs prepare the same N2 packets) and the
-# instrumentation toggles. The goal (4000 per dense dual-return packet) is reported, not
-# enforced: the script exits 0 when every measurement ran, non-zero only when it could not
-# measure (no valgrind, no binary, a run failed). Takes about 5 s.
+# instrumentation toggles. The goals of issue 15 (real 5,000, dense_full 2,500, dense_roi
+# 14,000 per packet) are reported, not enforced: the script exits 0 when every measurement
+# ran, non-zero only when it could not measure (no valgrind, no binary, a run failed).
+# Takes about 5 s.
 set -euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -22,7 +23,6 @@ build_dir="${1:-${repo_root}/build/release}"
 binary="${build_dir}/bench/lidarwx_callgrind_packets"
 n1="${LIDARWX_CG_N1:-400}"
 n2="${LIDARWX_CG_N2:-1200}"
-goal=4000
 
 if ! command -v valgrind >/dev/null 2>&1; then
   echo "callgrind-per-packet: valgrind is not installed" >&2
@@ -76,19 +76,22 @@ field_of() {
 
 echo "callgrind instructions per packet: process_datagram(), no point buffer"
 echo "binary: ${binary}"
-echo "N1=${n1} N2=${n2} packets, Ir/packet = (Ir(N2) - Ir(N1)) / (N2 - N1), goal <= ${goal} on dense dual"
+echo "N1=${n1} N2=${n2} packets, Ir/packet = (Ir(N2) - Ir(N1)) / (N2 - N1)"
 echo
-printf '%-12s %13s %13s %10s %8s %8s %10s  %s\n' case "Ir(N1)" "Ir(N2)" Ir/packet returns "in ROI" Ir/return "goal (dense dual)"
+printf '%-12s %13s %13s %10s %8s %8s %10s  %s\n' case "Ir(N1)" "Ir(N2)" Ir/packet returns "in ROI" Ir/return "goal (issue 15)"
 for case_name in floor real dense_full dense_roi; do
   ir1="$(run_ir "${case_name}" "${n1}")"
   ir2="$(run_ir "${case_name}" "${n2}")"
   returns="$(field_of "${case_name}" "${n2}" returns_per_packet)"
   roi="$(field_of "${case_name}" "${n2}" roi_returns_per_packet)"
   awk -v c="${case_name}" -v a="${ir1}" -v b="${ir2}" -v n1="${n1}" -v n2="${n2}" \
-      -v r="${returns}" -v roi="${roi}" -v goal="${goal}" 'BEGIN {
+      -v r="${returns}" -v roi="${roi}" 'BEGIN {
     per = (b - a) / (n2 - n1)
+    goal = c == "real" ? 5000 : c == "dense_full" ? 2500 : c == "dense_roi" ? 14000 : 0
     verdict = "-"
-    if (c ~ /^dense/) { verdict = per <= goal ? "meets" : sprintf("exceeds (%.1fx)", per / goal) }
+    if (goal > 0) {
+      verdict = per <= goal ? sprintf("meets <= %d", goal) : sprintf("exceeds %d (%.1fx)", goal, per / goal)
+    }
     per_return = (c == "floor" || r == 0) ? "-" : sprintf("%.1f", per / r)
     if (c == "floor") { r = "-"; roi = "-" }
     printf "%-12s %13.0f %13.0f %10.1f %8s %8s %10s  %s\n", c, a, b, per, r, roi, per_return, verdict

@@ -18,6 +18,7 @@
 #include <cstdint>
 
 #include "lidarwx/point.hpp"
+#include "lidarwx/status.hpp"
 
 namespace lidarwx {
 
@@ -55,10 +56,17 @@ class IsolatedReturnCounter {
   /// Adds a point known to be inside the ROI, in firing order. Time: O(1).
   void add(const Point& p) {
     if ((p.echo & kEcho1) != 0U) {
-      add_to_set(0, p);
+      add_to_set<0>(p);
     } else if (p.echo == kEcho2) {
-      add_to_set(1, p);
+      add_to_set<1>(p);
     }
+  }
+
+  /// add() for a point whose echo bits are known when compiling (the decoder's hot path).
+  template <std::uint8_t kEcho>
+  void add_echo(const Point& p) {
+    static_assert(kEcho == kEcho1 || kEcho == kEcho2 || kEcho == kEchoBoth, "echo bits");
+    add_to_set<(kEcho & kEcho1) != 0U ? 0U : 1U>(p);
   }
 
   /// Counts of the frame so far, the returns still waiting for a neighbour settled as
@@ -70,12 +78,41 @@ class IsolatedReturnCounter {
   struct Pending {
     std::uint32_t distance_mm = 0;
     std::uint16_t azimuth_cdeg = 0;
-    std::uint8_t intensity = 0;
+    std::uint8_t bin = 0;  ///< its range and intensity bin, for when it is settled
     std::uint8_t state = kEmpty;
   };
 
-  static std::size_t bin(const Pending& p);
-  void add_to_set(std::size_t set, const Point& p);
+  /// range_bin * kIsolationIntensityBins + intensity_bin, without a branch.
+  static std::uint8_t bin(std::uint32_t distance_mm, std::uint8_t intensity) {
+    const unsigned r = (distance_mm >= kIsolationRangeEdgeMm[0] ? 1U : 0U) +
+                       (distance_mm >= kIsolationRangeEdgeMm[1] ? 1U : 0U);
+    const unsigned i = (intensity >= kIsolationIntensityEdge[0] ? 1U : 0U) +
+                       (intensity >= kIsolationIntensityEdge[1] ? 1U : 0U);
+    return static_cast<std::uint8_t>(r * kIsolationIntensityBins + i);
+  }
+
+  template <std::size_t kSet>
+  void add_to_set(const Point& p) {
+    constexpr std::uint32_t kTurn = 36000;
+    Pending& previous = pending_[kSet][p.laser % kMaxLasers];
+    // Azimuths are below one turn, so the gap modulo a turn needs one correction, not a
+    // division: a later azimuth below the earlier one wraps past 2^32 and comes back.
+    std::uint32_t gap = std::uint32_t{p.azimuth_cdeg} - previous.azimuth_cdeg;
+    gap = gap >= kTurn ? gap + kTurn : gap;
+    const std::uint32_t dd = p.distance_mm > previous.distance_mm
+                                 ? p.distance_mm - previous.distance_mm
+                                 : previous.distance_mm - p.distance_mm;
+    const bool confirmed =
+        previous.state != kEmpty && gap <= kMaxNeighbourGapCdeg && dd <= kRangeToleranceMm;
+    // Not confirmed by this firing either: the previous return is settled as isolated.
+    if (!confirmed && previous.state == kUnconfirmed) {
+      count_up(counts_.count[kSet][previous.bin]);
+    }
+    previous.distance_mm = p.distance_mm;
+    previous.azimuth_cdeg = p.azimuth_cdeg;
+    previous.bin = bin(p.distance_mm, p.intensity);
+    previous.state = confirmed ? kConfirmed : kUnconfirmed;
+  }
 
   std::array<std::array<Pending, kMaxLasers>, kIsolationEchoSets> pending_{};
   IsolatedReturnCounts counts_{};

@@ -63,41 +63,50 @@ class RevolutionReturns {
 
   /// One azimuth group: `first_record` is record 0 of its block (single-return modes) or
   /// of the last-return block of its dual pair (the strongest block follows it).
-  /// Time: O(32), integer.
+  /// Time: O(32), integer. The decoder's hot path calls begin_group() and add_firing()
+  /// itself, inside its own pass over the records, so each record is read once.
   void add_group(const std::uint8_t* first_record, bool dual) {
-    groups_ += 1U;
+    begin_group();
     const std::uint8_t* rec = first_record;
     const std::size_t strongest_offset = dual ? vlp16::kBlockSize : 0U;
     for (std::size_t k = 0; k < vlp16::kRecordsPerBlock; ++k, rec += vlp16::kRecordSize) {
       const std::uint8_t* s = rec + strongest_offset;
-      std::uint16_t d = vlp16::read_u16(s);
-      if (d == 0U) {
-        // Dual: a last return without a strongest one still is a return.
-        d = vlp16::read_u16(rec);
-        s = rec;
-        if (d == 0U) {
-          empty_[band_[k & (vlp16::kLasers - 1U)]] += 1U;
-          continue;
-        }
-      }
-      range_histogram_[d / kRangeBinRaw] += 1U;
-      if (static_cast<std::uint16_t>(d - kReferenceMinRaw) <=
-          static_cast<std::uint16_t>(kReferenceMaxRaw - kReferenceMinRaw)) {
-        intensity_histogram_[s[2]] += 1U;
-      }
+      const std::uint16_t ds = vlp16::read_u16(s);
+      // Dual: a last return without a strongest one still is a return.
+      const bool use_last = ds == 0U;
+      add_firing(k, use_last ? vlp16::read_u16(rec) : ds, use_last ? rec[2] : s[2]);
     }
   }
 
+  /// Counts the next azimuth group (two firings of each laser).
+  void begin_group() { groups_ += 1U; }
+
+  /// One firing: record k (0..31) of the group, its strongest return's raw distance and
+  /// intensity (the last return's if it has no strongest; distance 0: no return at all).
+  /// Branch-free: a firing without a return lands in range bin 0 too (summary() takes the
+  /// empties out again) and an intensity outside the reference ranges in a spare bin.
+  /// Time: O(1), about a dozen instructions.
+  void add_firing(std::size_t record, std::uint16_t distance_raw, std::uint8_t intensity) {
+    empty_per_laser_[record & (vlp16::kLasers - 1U)] += distance_raw == 0U ? 1U : 0U;
+    range_histogram_[distance_raw / kRangeBinRaw] += 1U;
+    const bool reference = static_cast<std::uint16_t>(distance_raw - kReferenceMinRaw) <=
+                           static_cast<std::uint16_t>(kReferenceMaxRaw - kReferenceMinRaw);
+    intensity_histogram_[reference ? intensity : kNotReference] += 1U;
+  }
   /// The frame so far. Time: O(kRangeBins + 256).
   RevolutionSummary summary() const;
 
  private:
   std::array<std::uint8_t, vlp16::kLasers> band_{};
   std::array<std::uint8_t, kElevationBands> lasers_in_band_{};
+  /// Spare bin of intensity_histogram_: firings outside the reference ranges.
+  static constexpr std::size_t kNotReference = 256;
+
   std::uint32_t groups_ = 0;
-  std::array<std::uint32_t, kElevationBands> empty_{};
+  std::array<std::uint32_t, vlp16::kLasers> empty_per_laser_{};
+  /// Bin 0 also counts the firings without a return (distance 0).
   std::array<std::uint32_t, kRangeBins> range_histogram_{};
-  std::array<std::uint32_t, 256> intensity_histogram_{};
+  std::array<std::uint32_t, kNotReference + 1U> intensity_histogram_{};
 };
 
 }  // namespace lidarwx

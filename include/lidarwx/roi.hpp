@@ -110,7 +110,22 @@ class RoiAccumulator {
   void add(const Point& p) {
     // echo 1 -> group 0, echo 2 -> group 1, both -> group 2 (EchoBits minus one); group 3
     // would only take an invalid echo value of 0 and is never read.
-    Sums& s = sums_[static_cast<std::size_t>((p.echo - 1U) & 3U)];
+    add_to(sums_[static_cast<std::size_t>((p.echo - 1U) & 3U)], p);
+  }
+
+  /// add() for a point whose echo bits are known when compiling (the decoder's hot path).
+  template <std::uint8_t kEcho>
+  void add_echo(const Point& p) {
+    static_assert(kEcho == kEcho1 || kEcho == kEcho2 || kEcho == kEchoBoth, "echo bits");
+    add_to(sums_[kEcho - 1U], p);
+  }
+
+  /// The frame's moments with identical pairs counted as `counting` says. Time: O(1).
+  RoiMoments moments(DualCounting counting) const;
+
+ private:
+  struct Sums;
+  static void add_to(Sums& s, const Point& p) {
     const std::int64_t x = p.x_mm;
     const std::int64_t y = p.y_mm;
     const std::int64_t z = p.z_mm;
@@ -134,10 +149,6 @@ class RoiAccumulator {
     s.sum_yz += y * z;
   }
 
-  /// The frame's moments with identical pairs counted as `counting` says. Time: O(1).
-  RoiMoments moments(DualCounting counting) const;
-
- private:
   struct Sums {
     std::uint32_t n = 0;
     std::uint64_t sum_range_mm = 0;

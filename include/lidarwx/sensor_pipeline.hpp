@@ -8,8 +8,9 @@
 // with a reorder window (PipelineConfig::reorder_depth > 0) a packet that comes a few slots
 // late is put back in firing order before it is decoded.
 //
-// Memory: sizeof(SensorPipeline) (7,696 bytes on x86-64, 2,616 of them for the reorder window,
-// 1,592 for the whole-revolution histograms; see docs/performance.md), no heap.
+// Memory: sizeof(SensorPipeline) (7,904 bytes on x86-64, 2,616 of them for the reorder window,
+// 1,644 for the whole-revolution counts, 152 for the exact ROI test; docs/performance.md),
+// no heap.
 // Time per datagram: O(384) returns, bounded; no clock reads, no blocking.
 #pragma once
 
@@ -22,6 +23,7 @@
 #include "lidarwx/point_buffer.hpp"
 #include "lidarwx/revolution_returns.hpp"
 #include "lidarwx/roi.hpp"
+#include "lidarwx/roi_return_test.hpp"
 #include "lidarwx/sensor_detector.hpp"
 #include "lidarwx/sensor_model.hpp"
 #include "lidarwx/status.hpp"
@@ -190,8 +192,9 @@ class SensorPipeline {
 
   template <bool kDual>
   void accumulate_groups(const std::uint8_t* payload, const vlp16::PacketLayout& layout);
+  template <std::uint8_t kEcho>
   void add_if_inside(std::uint32_t record, std::uint16_t distance_raw, std::uint8_t intensity,
-                     std::uint16_t azimuth, std::uint16_t step, std::uint8_t echo);
+                     std::uint16_t azimuth, std::uint16_t step);
   /// Frame cut and coverage, once per azimuth group (block, or block pair in dual mode):
   /// a group belongs to the frame its azimuth falls in.
   void on_group(std::uint16_t azimuth_cdeg);
@@ -223,6 +226,7 @@ class SensorPipeline {
   PipelineConfig config_{};
   const LaserGeometry* geometry_ = &kVlp16Geometry;
   RoiPrefilter prefilter_{};
+  RoiReturnTest roi_test_{};
   RoiAccumulator accumulator_{};
   IsolatedReturnCounter isolated_{};
   RevolutionReturns revolution_{};
