@@ -6,9 +6,7 @@ IsolatedReturnCounts IsolatedReturnCounter::counts() const {
   IsolatedReturnCounts out = counts_;
   for (std::size_t set = 0; set < kIsolationEchoSets; ++set) {
     for (const Pending& p : pending_[set]) {
-      if (p.state == kUnconfirmed) {
-        count_up(out.count[set][p.bin]);
-      }
+      out.count[set][p.bin] += p.unconfirmed;
     }
   }
   return out;

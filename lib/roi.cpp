@@ -75,32 +75,38 @@ Status validate(const RoiBox& box) {
 }
 
 RoiMoments RoiAccumulator::moments(DualCounting counting) const {
-  const Sums& a = sums_[0];   // echo 1 only
-  const Sums& b = sums_[1];   // echo 2 only
-  const Sums& both = sums_[2];
+  // Group 0: echo 1 only, 1: echo 2 only, 2: both (an identical dual pair).
+  const Sums& s = sums_;
   const bool paper = counting == DualCounting::paper;
   const std::int64_t w = paper ? 2 : 1;
-  RoiMoments m;
-  m.count[0] = a.n + both.n;
-  m.count[1] = b.n + (paper ? both.n : 0U);
-  m.count[2] = 0;
-  m.sum_range_mm[0] = a.sum_range_mm + both.sum_range_mm;
-  m.sum_range_mm[1] = b.sum_range_mm + (paper ? both.sum_range_mm : 0U);
-  m.sum_range_mm[2] = 0;
   const auto uw = static_cast<std::uint64_t>(w);
-  m.sum_phi_cdeg = a.sum_phi_cdeg + b.sum_phi_cdeg + w * both.sum_phi_cdeg;
-  m.sum_theta_cdeg = a.sum_theta_cdeg + b.sum_theta_cdeg + w * both.sum_theta_cdeg;
-  m.sum_intensity = a.sum_intensity + b.sum_intensity + uw * both.sum_intensity;
-  m.sum_intensity_sq = a.sum_intensity_sq + b.sum_intensity_sq + uw * both.sum_intensity_sq;
-  m.sum_x = a.sum_x + b.sum_x + w * both.sum_x;
-  m.sum_y = a.sum_y + b.sum_y + w * both.sum_y;
-  m.sum_z = a.sum_z + b.sum_z + w * both.sum_z;
-  m.sum_xx = a.sum_xx + b.sum_xx + w * both.sum_xx;
-  m.sum_yy = a.sum_yy + b.sum_yy + w * both.sum_yy;
-  m.sum_zz = a.sum_zz + b.sum_zz + w * both.sum_zz;
-  m.sum_xy = a.sum_xy + b.sum_xy + w * both.sum_xy;
-  m.sum_xz = a.sum_xz + b.sum_xz + w * both.sum_xz;
-  m.sum_yz = a.sum_yz + b.sum_yz + w * both.sum_yz;
+  // A frame holds fewer than 2^19 samples (the RoiMoments bound), so counts fit 32 bits.
+  RoiMoments m;
+  m.count[0] = static_cast<std::uint32_t>(s.n[0] + s.n[2]);
+  m.count[1] = static_cast<std::uint32_t>(s.n[1] + (paper ? s.n[2] : 0U));
+  m.count[2] = 0;
+  m.sum_range_mm[0] = s.sum_range_mm[0] + s.sum_range_mm[2];
+  m.sum_range_mm[1] = s.sum_range_mm[1] + (paper ? s.sum_range_mm[2] : 0U);
+  m.sum_range_mm[2] = 0;
+  const auto signed_sum = [w](const PerGroup<std::int64_t>& v) { return v[0] + v[1] + w * v[2]; };
+  const auto unsigned_sum = [uw](const PerGroup<std::uint64_t>& v) {
+    return v[0] + v[1] + uw * v[2];
+  };
+  // Sum of the REP-103 azimuths: 36000 per return at or past 18000, minus every azimuth.
+  m.sum_phi_cdeg = 36000 * static_cast<std::int64_t>(unsigned_sum(s.n_behind)) -
+                   static_cast<std::int64_t>(unsigned_sum(s.sum_azimuth_cdeg));
+  m.sum_theta_cdeg = signed_sum(s.sum_theta_cdeg);
+  m.sum_intensity = unsigned_sum(s.sum_intensity);
+  m.sum_intensity_sq = unsigned_sum(s.sum_intensity_sq);
+  m.sum_x = signed_sum(s.sum_x);
+  m.sum_y = signed_sum(s.sum_y);
+  m.sum_z = signed_sum(s.sum_z);
+  m.sum_xx = signed_sum(s.sum_xx);
+  m.sum_yy = signed_sum(s.sum_yy);
+  m.sum_zz = signed_sum(s.sum_zz);
+  m.sum_xy = signed_sum(s.sum_xy);
+  m.sum_xz = signed_sum(s.sum_xz);
+  m.sum_yz = signed_sum(s.sum_yz);
   return m;
 }
 

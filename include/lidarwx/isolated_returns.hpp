@@ -18,7 +18,6 @@
 #include <cstdint>
 
 #include "lidarwx/point.hpp"
-#include "lidarwx/status.hpp"
 
 namespace lidarwx {
 
@@ -74,12 +73,16 @@ class IsolatedReturnCounter {
   IsolatedReturnCounts counts() const;
 
  private:
-  enum : std::uint8_t { kEmpty = 0, kUnconfirmed = 1, kConfirmed = 2 };
+  /// A laser's last return so far, waiting for its next firing. Before the first return of
+  /// a frame it holds a "confirmed" return at kNoDistanceMm, which no real return (at most
+  /// 131,070 mm) can confirm and which is never counted: the same as no return, without a
+  /// third state to test on every return.
+  static constexpr std::uint32_t kNoDistanceMm = 0x40000000U;
   struct Pending {
-    std::uint32_t distance_mm = 0;
+    std::uint32_t distance_mm = kNoDistanceMm;
     std::uint16_t azimuth_cdeg = 0;
-    std::uint8_t bin = 0;  ///< its range and intensity bin, for when it is settled
-    std::uint8_t state = kEmpty;
+    std::uint8_t bin = 0;          ///< its range and intensity bin, for when it is settled
+    std::uint8_t unconfirmed = 0;  ///< 1 while no neighbour has confirmed it
   };
 
   /// range_bin * kIsolationIntensityBins + intensity_bin, without a branch.
@@ -91,6 +94,9 @@ class IsolatedReturnCounter {
     return static_cast<std::uint8_t>(r * kIsolationIntensityBins + i);
   }
 
+  /// Branch-free: both tests are unsigned range checks and the count takes 0 or 1. A count
+  /// cannot overflow: the counter is reset every frame, and a frame holds fewer than
+  /// kMaxPacketsPerFrameLimit x 384 < 2^19 returns (sensor_pipeline.hpp).
   template <std::size_t kSet>
   void add_to_set(const Point& p) {
     constexpr std::uint32_t kTurn = 36000;
@@ -99,19 +105,16 @@ class IsolatedReturnCounter {
     // division: a later azimuth below the earlier one wraps past 2^32 and comes back.
     std::uint32_t gap = std::uint32_t{p.azimuth_cdeg} - previous.azimuth_cdeg;
     gap = gap >= kTurn ? gap + kTurn : gap;
-    const std::uint32_t dd = p.distance_mm > previous.distance_mm
-                                 ? p.distance_mm - previous.distance_mm
-                                 : previous.distance_mm - p.distance_mm;
-    const bool confirmed =
-        previous.state != kEmpty && gap <= kMaxNeighbourGapCdeg && dd <= kRangeToleranceMm;
+    // |a - b| <= t  <=>  a - b + t in [0, 2t], one unsigned comparison (both below 2^31).
+    const bool near =
+        p.distance_mm - previous.distance_mm + kRangeToleranceMm <= 2U * kRangeToleranceMm;
+    const unsigned confirmed = (gap <= kMaxNeighbourGapCdeg ? 1U : 0U) & (near ? 1U : 0U);
     // Not confirmed by this firing either: the previous return is settled as isolated.
-    if (!confirmed && previous.state == kUnconfirmed) {
-      count_up(counts_.count[kSet][previous.bin]);
-    }
+    counts_.count[kSet][previous.bin] += previous.unconfirmed & (confirmed ^ 1U);
     previous.distance_mm = p.distance_mm;
     previous.azimuth_cdeg = p.azimuth_cdeg;
     previous.bin = bin(p.distance_mm, p.intensity);
-    previous.state = confirmed ? kConfirmed : kUnconfirmed;
+    previous.unconfirmed = static_cast<std::uint8_t>(confirmed ^ 1U);
   }
 
   std::array<std::array<Pending, kMaxLasers>, kIsolationEchoSets> pending_{};

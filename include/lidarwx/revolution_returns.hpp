@@ -53,6 +53,27 @@ struct RevolutionSummary {
   std::uint32_t reference_at = 0;
 };
 
+/// distance_raw / kRangeBinRaw as one 64-bit product and a shift (the compiler's division
+/// by the constant narrows and widens around its product); exact for every 16-bit
+/// distance, which the static_assert below checks at compile time.
+constexpr std::uint32_t range_bin(std::uint32_t distance_raw) {
+  constexpr unsigned kShift = 26;
+  constexpr std::uint64_t kMultiplier = ((std::uint64_t{1} << kShift) + kRangeBinRaw - 1U) / kRangeBinRaw;
+  return static_cast<std::uint32_t>((std::uint64_t{distance_raw} * kMultiplier) >> kShift);
+}
+
+namespace detail {
+constexpr bool range_bin_is_exact() {
+  for (std::uint32_t d = 0; d <= 65535U; ++d) {
+    if (range_bin(d) != d / kRangeBinRaw) {
+      return false;
+    }
+  }
+  return true;
+}
+}  // namespace detail
+static_assert(detail::range_bin_is_exact(), "range_bin() must equal distance_raw / kRangeBinRaw");
+
 class RevolutionReturns {
  public:
   /// The band of each laser for this geometry. Call on configure and when the sensor
@@ -87,12 +108,13 @@ class RevolutionReturns {
   /// empties out again) and an intensity outside the reference ranges in a spare bin.
   /// Time: O(1), about a dozen instructions.
   void add_firing(std::size_t record, std::uint16_t distance_raw, std::uint8_t intensity) {
-    empty_per_laser_[record & (vlp16::kLasers - 1U)] += distance_raw == 0U ? 1U : 0U;
-    range_histogram_[distance_raw / kRangeBinRaw] += 1U;
-    const bool reference = static_cast<std::uint16_t>(distance_raw - kReferenceMinRaw) <=
-                           static_cast<std::uint16_t>(kReferenceMaxRaw - kReferenceMinRaw);
+    const std::uint32_t d = distance_raw;
+    empty_per_laser_[record & (vlp16::kLasers - 1U)] += d == 0U ? 1U : 0U;
+    range_histogram_[range_bin(d)] += 1U;
+    const bool reference = d - kReferenceMinRaw <= kReferenceMaxRaw - kReferenceMinRaw;
     intensity_histogram_[reference ? intensity : kNotReference] += 1U;
   }
+
   /// The frame so far. Time: O(kRangeBins + 256).
   RevolutionSummary summary() const;
 

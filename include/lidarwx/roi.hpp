@@ -100,8 +100,11 @@ enum class DualCounting : std::uint8_t {
 ///
 /// Points are summed in three groups by echo membership (echo 1 only, echo 2 only, both:
 /// an identical dual pair), so the hot path has neither a branch on the counting mode nor
-/// a weight multiply; moments() applies the weights. Time: O(1) per point, 6 products and
-/// 15 additions. Memory: 4 x 136 bytes.
+/// a weight multiply; moments() applies the weights. Each sum is an array over the groups
+/// (not a struct per group): the sums of one point then lie 32 bytes apart, so the
+/// compiler adds each in place rather than packing pairs into vector registers, which
+/// costs more instructions than it saves here. Time: O(1) per point, 6 products and 15
+/// additions. Memory: 15 x 4 x 8 bytes.
 class RoiAccumulator {
  public:
   void reset() { sums_ = {}; }
@@ -110,57 +113,63 @@ class RoiAccumulator {
   void add(const Point& p) {
     // echo 1 -> group 0, echo 2 -> group 1, both -> group 2 (EchoBits minus one); group 3
     // would only take an invalid echo value of 0 and is never read.
-    add_to(sums_[static_cast<std::size_t>((p.echo - 1U) & 3U)], p);
+    add_to(static_cast<std::size_t>((p.echo - 1U) & 3U), p);
   }
 
   /// add() for a point whose echo bits are known when compiling (the decoder's hot path).
   template <std::uint8_t kEcho>
   void add_echo(const Point& p) {
     static_assert(kEcho == kEcho1 || kEcho == kEcho2 || kEcho == kEchoBoth, "echo bits");
-    add_to(sums_[kEcho - 1U], p);
+    add_to(kEcho - 1U, p);
   }
 
   /// The frame's moments with identical pairs counted as `counting` says. Time: O(1).
   RoiMoments moments(DualCounting counting) const;
 
  private:
-  struct Sums;
-  static void add_to(Sums& s, const Point& p) {
+  static constexpr std::size_t kGroups = 4;
+  template <class T>
+  using PerGroup = std::array<T, kGroups>;
+
+  void add_to(std::size_t g, const Point& p) {
     const std::int64_t x = p.x_mm;
     const std::int64_t y = p.y_mm;
     const std::int64_t z = p.z_mm;
     const std::uint64_t i = p.intensity;
-    s.n += 1U;
-    s.sum_range_mm += p.distance_mm;
-    // REP-103 azimuth in (-18000, 18000]: straight back is +180 deg.
-    s.sum_phi_cdeg += p.azimuth_cdeg < 18000U ? -std::int64_t{p.azimuth_cdeg}
-                                              : 36000 - std::int64_t{p.azimuth_cdeg};
-    s.sum_theta_cdeg += p.elevation_cdeg;
-    s.sum_intensity += i;
-    s.sum_intensity_sq += i * i;
-    s.sum_x += x;
-    s.sum_y += y;
-    s.sum_z += z;
-    s.sum_xx += x * x;
-    s.sum_yy += y * y;
-    s.sum_zz += z * z;
-    s.sum_xy += x * y;
-    s.sum_xz += x * z;
-    s.sum_yz += y * z;
+    Sums& s = sums_;
+    s.n[g] += 1U;
+    s.sum_range_mm[g] += p.distance_mm;
+    // REP-103 azimuth in (-18000, 18000]: -a below 18000, 36000 - a from there on, so
+    // moments() forms it from the sum of the azimuths and the count of the latter.
+    s.sum_azimuth_cdeg[g] += p.azimuth_cdeg;
+    s.n_behind[g] += p.azimuth_cdeg >= 18000U ? 1U : 0U;
+    s.sum_theta_cdeg[g] += p.elevation_cdeg;
+    s.sum_intensity[g] += i;
+    s.sum_intensity_sq[g] += i * i;
+    s.sum_x[g] += x;
+    s.sum_y[g] += y;
+    s.sum_z[g] += z;
+    s.sum_xx[g] += x * x;
+    s.sum_yy[g] += y * y;
+    s.sum_zz[g] += z * z;
+    s.sum_xy[g] += x * y;
+    s.sum_xz[g] += x * z;
+    s.sum_yz[g] += y * z;
   }
 
   struct Sums {
-    std::uint32_t n = 0;
-    std::uint64_t sum_range_mm = 0;
-    std::int64_t sum_phi_cdeg = 0;
-    std::int64_t sum_theta_cdeg = 0;
-    std::uint64_t sum_intensity = 0;
-    std::uint64_t sum_intensity_sq = 0;
-    std::int64_t sum_x = 0, sum_y = 0, sum_z = 0;
-    std::int64_t sum_xx = 0, sum_yy = 0, sum_zz = 0;
-    std::int64_t sum_xy = 0, sum_xz = 0, sum_yz = 0;
+    PerGroup<std::uint64_t> n{};
+    PerGroup<std::uint64_t> sum_range_mm{};
+    PerGroup<std::uint64_t> sum_azimuth_cdeg{};  ///< Velodyne azimuth
+    PerGroup<std::uint64_t> n_behind{};          ///< of them at 18000 and above
+    PerGroup<std::int64_t> sum_theta_cdeg{};
+    PerGroup<std::uint64_t> sum_intensity{};
+    PerGroup<std::uint64_t> sum_intensity_sq{};
+    PerGroup<std::int64_t> sum_x{}, sum_y{}, sum_z{};
+    PerGroup<std::int64_t> sum_xx{}, sum_yy{}, sum_zz{};
+    PerGroup<std::int64_t> sum_xy{}, sum_xz{}, sum_yz{};
   };
-  std::array<Sums, 4> sums_{};
+  Sums sums_{};
 };
 
 }  // namespace lidarwx
