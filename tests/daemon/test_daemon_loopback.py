@@ -253,6 +253,36 @@ def rss_kib(pid):
     return -1
 
 
+def case_wake_modes(lidarwxd, lidarwx, work):
+    """Default: the socket drained once per step (no wake-up per datagram); --wake-on-packet:
+    a wake-up per datagram. Both receive, decode and classify the same stream alike."""
+    clear = simulate(lidarwx, work, "clear_modes", ["--clear"], 12, 8)
+    results = {}
+    for label, extra in (("drain", []), ("wake", ["--wake-on-packet"])):
+        d = Daemon(lidarwxd, work, "modes_" + label, extra)
+        replay(lidarwx, clear, d.port, speed=1.0)
+        time.sleep(0.3)
+        rc, text, c = d.stop()
+        frames, _ = can_timeline.decode_log(d.log, DBC)
+        results[label] = c
+        check(rc == 0, f"{label}: exit 0")
+        check(c.get("udp.received") == c.get("decode.data_packets") and c.get("udp.received", 0) > 1000,
+              f"{label}: every packet received and decoded ({c.get('udp.received')}, "
+              f"{c.get('decode.data_packets')})")
+        check(any(f["valid"] and f["weather"] == "Clear" for f in frames), f"{label}: Valid Clear")
+    drain, wake = results["drain"], results["wake"]
+    check(drain.get("executive.io_wakeups") == 0 and drain.get("executive.callbacks") ==
+          drain.get("executive.timer_wakeups"),
+          f"drain: one callback per period, none per datagram ({drain.get('executive.io_wakeups')} "
+          f"io, {drain.get('executive.timer_wakeups')} timer, {drain.get('executive.callbacks')} callbacks)")
+    check(wake.get("executive.io_wakeups", 0) >= wake.get("udp.received", 0) // 2,
+          f"wake: a wake-up per datagram or so ({wake.get('executive.io_wakeups')} for "
+          f"{wake.get('udp.received')})")
+    check(drain.get("task.frames_classified") == wake.get("task.frames_classified"),
+          f"both modes classify the same frames ({drain.get('task.frames_classified')}, "
+          f"{wake.get('task.frames_classified')})")
+
+
 def case_flood(lidarwxd, lidarwx, work):
     d = Daemon(lidarwxd, work, "flood")
     rng = random.Random(11)
@@ -499,7 +529,7 @@ def case_sighup(lidarwxd, lidarwx, work):
 def main():
     lidarwxd, lidarwx = sys.argv[1], sys.argv[2]
     cases = sys.argv[3:] or ["config", "files", "filter", "pipe", "full", "sighup", "weather",
-                             "timeout", "loss", "loss_from_start", "flood"]
+                             "timeout", "loss", "loss_from_start", "wake_modes", "flood"]
     with tempfile.TemporaryDirectory() as work:
         for name in cases:
             print(f"--- {name}", flush=True)

@@ -194,7 +194,7 @@ bool apply_config_table(const toml::table& t, const std::string& path, DaemonCon
                "diagnostics_data_id", "quantities_id", "quantities_data_id", "cycle_ms",
                "frame_sync"}},
       {"tracker", {"timeout_ms", "evidence_max_loss_permille"}},
-      {"executive", {"step_ms", "fifo_priority", "mlock"}},
+      {"executive", {"step_ms", "fifo_priority", "mlock", "wake_on_packet"}},
       {"daemon", {"max_runtime_s", "quiet"}},
   };
   for (const auto& [key, node] : t) {
@@ -242,6 +242,7 @@ bool apply_config_table(const toml::table& t, const std::string& path, DaemonCon
       read_key(t, "executive", "step_ms", &c.step_ms, &why) &&
       read_key(t, "executive", "fifo_priority", &c.fifo_priority, &why) &&
       read_key(t, "executive", "mlock", &c.mlock, &why) &&
+      read_key(t, "executive", "wake_on_packet", &c.wake_on_packet, &why) &&
       read_key(t, "daemon", "max_runtime_s", &c.max_runtime_s, &why) &&
       read_key(t, "daemon", "quiet", &c.quiet, &why);
   if (!ok) {

@@ -48,6 +48,10 @@ struct DaemonConfig {
   std::int64_t step_ms = 10;            ///< executive period (CyclicTask::step)
   std::int64_t fifo_priority = 0;       ///< 0: normal scheduling
   bool mlock = false;
+  /// false: the socket is drained once per step (one recvmmsg for the ~15 datagrams of a
+  /// 10 ms step); true: the step also runs as soon as a datagram arrives, one wake-up per
+  /// datagram (up to one step less latency, about twice the CPU; docs/daemon.md).
+  bool wake_on_packet = false;
   // [daemon]
   double max_runtime_s = 0;             ///< 0: until SIGINT / SIGTERM
   bool quiet = false;

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <signal.h>
+#include <sys/socket.h>
 
 #include <cinttypes>
 #include <cstring>
@@ -28,6 +29,10 @@ namespace {
 
 using namespace lidarwx;
 using lidarwx::daemon::DaemonConfig;
+
+/// Steps one wake-up may add when a step used its whole datagram budget (draining mode):
+/// 16 x the budget covers a burst at ten times the dual-return rate with room to spare.
+constexpr int kMaxExtraStepsPerWakeup = 16;
 
 const char* shown(const host::CandumpLogSink& log) {
   return log.path() == "-" ? "(stdout)" : log.path().c_str();
@@ -190,7 +195,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> candump;
   std::int64_t cycle_ms = 0, status_id = 0, data_id = 0, timeout_ms = 0, step_ms = 0, fifo = 0;
   double max_runtime_s = 0;
-  bool mlock = false, quiet = false, cyclic_only = false;
+  bool mlock = false, quiet = false, cyclic_only = false, wake_on_packet = false;
   app.add_option("--config", config_file, "TOML configuration file (docs/lidarwxd.example.toml)");
   auto* o_udp = app.add_option("--udp", udp, "ADDR:PORT to receive lidar packets on (default 0.0.0.0:2368; port 0: any free port)");
   auto* o_sensor = app.add_option("--sensor-address", sensor_address, "accept packets only from this sender address");
@@ -207,6 +212,8 @@ int main(int argc, char** argv) {
   auto* o_step = app.add_option("--step-ms", step_ms, "executive period (default 10)");
   auto* o_fifo = app.add_option("--fifo", fifo, "SCHED_FIFO priority 1..99 (default: normal scheduling)");
   auto* o_mlock = app.add_flag("--mlock", mlock, "lock memory (mlockall)");
+  auto* o_wake = app.add_flag("--wake-on-packet", wake_on_packet,
+                              "also step as soon as a datagram arrives (default: drain once per step)");
   auto* o_runtime = app.add_option("--max-runtime-s", max_runtime_s, "stop after this many seconds (tests)");
   auto* o_quiet = app.add_flag("--quiet", quiet, "no state-change lines (counters still at exit)");
   try {
@@ -239,6 +246,7 @@ int main(int argc, char** argv) {
   if (o_step->count() > 0) cfg.step_ms = step_ms;
   if (o_fifo->count() > 0) cfg.fifo_priority = fifo;
   if (o_mlock->count() > 0) cfg.mlock = mlock;
+  if (o_wake->count() > 0) cfg.wake_on_packet = wake_on_packet;
   if (o_runtime->count() > 0) cfg.max_runtime_s = max_runtime_s;
   if (o_quiet->count() > 0) cfg.quiet = quiet;
   if (!daemon::validate_config(cfg, &error)) {
@@ -281,10 +289,30 @@ int main(int argc, char** argv) {
   udp_cfg.port = cfg.udp_port;
   udp_cfg.source_address = cfg.sensor_address;
   udp_cfg.receive_buffer_bytes = static_cast<int>(cfg.receive_buffer_bytes);
+  if (!cfg.wake_on_packet && cfg.receive_buffer_bytes == 0) {
+    // Drained once per step, the socket must hold what arrives between two steps, also in
+    // a burst: two steps at ten times the dual-return rate (15 datagrams per ms), ~2.3 KB
+    // of kernel memory each (loopback), at least 512 KiB. The kernel caps the request at
+    // net.core.rmem_max; a smaller buffer is reported below.
+    const std::int64_t wanted = 2 * (cfg.step_ms * 15 + 1) * 2304;
+    udp_cfg.receive_buffer_bytes = static_cast<int>(wanted > 524288 ? wanted : 524288);
+  }
   std::unique_ptr<host::UdpPacketSource> source = host::UdpPacketSource::open(udp_cfg, &error);
   if (!source) {
     std::fprintf(stderr, "lidarwxd: %s\n", error.c_str());
     return 1;
+  }
+  if (udp_cfg.receive_buffer_bytes > 0) {
+    // Linux doubles the request for its bookkeeping and caps it at net.core.rmem_max.
+    int granted = 0;
+    socklen_t length = sizeof granted;
+    if (::getsockopt(source->fd(), SOL_SOCKET, SO_RCVBUF, &granted, &length) == 0 &&
+        granted / 2 < udp_cfg.receive_buffer_bytes) {
+      std::fprintf(stderr,
+                   "lidarwxd: warning: UDP receive buffer %d bytes, %d asked for (raise "
+                   "net.core.rmem_max, or use --wake-on-packet): a burst may be dropped\n",
+                   granted / 2, udp_cfg.receive_buffer_bytes);
+    }
   }
   std::unique_ptr<host::SocketCanSink> can;
   if (!cfg.can_interface.empty()) {
@@ -321,7 +349,9 @@ int main(int argc, char** argv) {
   exec_cfg.fifo_priority = static_cast<int>(cfg.fifo_priority);
   exec_cfg.lock_memory = cfg.mlock;
   std::unique_ptr<host::CyclicExecutive> exec = host::CyclicExecutive::create(exec_cfg, &error);
-  if (!exec || !exec->watch(source->fd(), &error)) {
+  // Without wake_on_packet the socket is not watched: each step drains what the kernel
+  // queued (with its receive stamps) in one recvmmsg, instead of one wake-up per datagram.
+  if (!exec || (cfg.wake_on_packet && !exec->watch(source->fd(), &error))) {
     std::fprintf(stderr, "lidarwxd: executive: %s\n", error.c_str());
     return 1;
   }
@@ -362,7 +392,15 @@ int main(int argc, char** argv) {
           misses_reported = misses;
         }
         source->begin_wakeup();  // at most one empty recvmmsg per wake-up
-        task.step(now, *source, sink);
+        StepReport report = task.step(now, *source, sink);
+        // Draining once per step: a burst (a replay at 10x, a backlog after a pause) that
+        // fills the step's datagram budget gets more steps at once, not one per period.
+        for (int extra = 0; !cfg.wake_on_packet && report.datagram_budget_exhausted &&
+                            extra < kMaxExtraStepsPerWakeup;
+             ++extra) {
+          source->begin_wakeup();
+          report = task.step(host::monotonic_now_us(), *source, sink);
+        }
         if (can) {
           can->poll_errors();
         }
