@@ -472,8 +472,9 @@ void SensorPipeline::decode(const std::uint8_t* data, const vlp16::PacketLayout&
 }
 
 void SensorPipeline::on_group(std::uint16_t azimuth_cdeg) {
-  const std::uint32_t rel =
-      (std::uint32_t{azimuth_cdeg} + kFullTurnCdeg - config_.cut_azimuth_cdeg) % kFullTurnCdeg;
+  // Both below one turn (checked packet, validated cut): one correction, no division.
+  std::uint32_t rel = std::uint32_t{azimuth_cdeg} + kFullTurnCdeg - config_.cut_azimuth_cdeg;
+  rel = rel >= kFullTurnCdeg ? rel - kFullTurnCdeg : rel;
   if (have_sequence_) {
     if (previous_rel_cdeg_ > rel && previous_rel_cdeg_ - rel > kHalfTurnCdeg) {
       const std::uint32_t tail = kFullTurnCdeg - previous_rel_cdeg_;
