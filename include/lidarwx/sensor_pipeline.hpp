@@ -8,7 +8,7 @@
 // with a reorder window (PipelineConfig::reorder_depth > 0) a packet that comes a few slots
 // late is put back in firing order before it is decoded.
 //
-// Memory: sizeof(SensorPipeline) (7,904 bytes on x86-64, 2,616 of them for the reorder window,
+// Memory: sizeof(SensorPipeline) (7,936 bytes on x86-64, 2,616 of them for the reorder window,
 // 1,644 for the whole-revolution counts, 152 for the exact ROI test; docs/performance.md),
 // no heap.
 // Time per datagram: O(384) returns, bounded; no clock reads, no blocking.
