@@ -4,6 +4,10 @@
 #
 #   tools/callgrind-per-packet.sh [BUILD_DIR]      default: build/release of this checkout
 #
+# Sets: `real` (tests/data/einride_strongest_400pkts.bin, or env LIDARWX_RECORDING),
+# `dense_full`, `dense_roi` (bench/bench_cases.cpp) and `fog_dual`: simulated fog, MOR 30 m,
+# dual return, made by BUILD_DIR/tools/lidarwx (skipped, saying so, when it is not built).
+#
 # Builds nothing: BUILD_DIR must hold bench/lidarwx_callgrind_packets, e.g.
 #   cmake -S . -B build/release -DCMAKE_BUILD_TYPE=Release
 #   cmake --build build/release --target lidarwx_callgrind_packets
@@ -47,12 +51,46 @@ if [[ "$("${binary}" --client-requests)" == "1" ]]; then
   instr_flags=(--instr-atstart=no)
 fi
 
-# Prints the total Ir of one run.
+# The weather the library exists for: simulated fog (MOR 30 m, dual return, empty road,
+# seed 1) from this build's own simulator, as raw payloads for the driver's `real` case.
+# Skipped (with the reason) when the build has no tools/lidarwx.
+fog_bin=""
+lidarwx_cli="${build_dir}/tools/lidarwx"
+if [[ -x "${lidarwx_cli}" ]] &&
+   "${lidarwx_cli}" simulate --scene empty_road --frames 3 --fog 30 --return-mode dual --seed 1 \
+     --out "${work}/fog.pcap" >/dev/null 2>&1 &&
+   /usr/bin/python3 - "${work}/fog.pcap" "${work}/fog.bin" <<'PY'
+import struct, sys
+data = open(sys.argv[1], "rb").read()
+if struct.unpack("<I", data[20:24])[0] != 1:  # LINKTYPE_ETHERNET, as the simulator writes
+    sys.exit(1)
+out, off = bytearray(), 24
+while off + 16 <= len(data):
+    incl = struct.unpack("<I", data[off + 8:off + 12])[0]
+    frame = data[off + 16:off + 16 + incl]
+    off += 16 + incl
+    ip = 14 + (frame[14] & 0x0F) * 4 if len(frame) > 14 else len(frame)
+    if len(frame) - ip - 8 == 1206:  # UDP payload of a data packet
+        out += frame[ip + 8:]
+open(sys.argv[2], "wb").write(out)
+sys.exit(0 if out else 1)
+PY
+then
+  fog_bin="${work}/fog.bin"
+fi
+
+# Prints the total Ir of one run. Case `fog_dual` is the driver's `real` case on fog_bin.
 run_ir() {
   local case_name="$1" packets="$2"
   local out="${work}/callgrind.${case_name}.${packets}"
-  if ! valgrind --tool=callgrind ${instr_flags[@]+"${instr_flags[@]}"} --callgrind-out-file="${out}" \
-       "${binary}" "${case_name}" "${packets}" "${n2}" >"${out}.stdout" 2>"${out}.stderr"; then
+  local driver_case="${case_name}" recording="${LIDARWX_RECORDING:-}"
+  if [[ "${case_name}" == "fog_dual" ]]; then
+    driver_case="real"
+    recording="${fog_bin}"
+  fi
+  if ! LIDARWX_RECORDING="${recording}" valgrind --tool=callgrind \
+       ${instr_flags[@]+"${instr_flags[@]}"} --callgrind-out-file="${out}" \
+       "${binary}" "${driver_case}" "${packets}" "${n2}" >"${out}.stdout" 2>"${out}.stderr"; then
     echo "callgrind-per-packet: run ${case_name} ${packets} failed:" >&2
     cat "${out}.stderr" >&2
     return 1
@@ -79,7 +117,11 @@ echo "binary: ${binary}"
 echo "N1=${n1} N2=${n2} packets, Ir/packet = (Ir(N2) - Ir(N1)) / (N2 - N1)"
 echo
 printf '%-12s %13s %13s %10s %8s %8s %10s  %s\n' case "Ir(N1)" "Ir(N2)" Ir/packet returns "in ROI" Ir/return "goal (issue 15)"
-for case_name in floor real dense_full dense_roi; do
+cases=(floor real dense_full dense_roi)
+if [[ -n "${fog_bin}" ]]; then
+  cases+=(fog_dual)
+fi
+for case_name in "${cases[@]}"; do
   ir1="$(run_ir "${case_name}" "${n1}")"
   ir2="$(run_ir "${case_name}" "${n2}")"
   returns="$(field_of "${case_name}" "${n2}" returns_per_packet)"
@@ -97,3 +139,6 @@ for case_name in floor real dense_full dense_roi; do
     printf "%-12s %13.0f %13.0f %10.1f %8s %8s %10s  %s\n", c, a, b, per, r, roi, per_return, verdict
   }'
 done
+if [[ -z "${fog_bin}" ]]; then
+  echo "fog_dual: skipped (no ${lidarwx_cli}, or its simulation failed)"
+fi
