@@ -8,6 +8,15 @@ using vlp16::ReturnMode;
 namespace {
 
 constexpr std::uint32_t kHalfTurnCdeg = kFullTurnCdeg / 2;
+
+// The accumulators' overflow bounds (roi.hpp, isolated_returns.hpp): a frame holds fewer
+// than 2^19 samples, and 2^19 squares of a coordinate of at most 131,082 mm (the 16-bit
+// range in mm plus the largest vertical offset) stay far below 2^63.
+constexpr std::uint64_t kMaxSamplesPerFrame =
+    std::uint64_t{kMaxPacketsPerFrameLimit} * vlp16::kMaxReturnsPerPacket;
+static_assert(kMaxSamplesPerFrame < (std::uint64_t{1} << 19U), "sample count bound");
+static_assert((std::uint64_t{1} << 19U) * 131082U * 131082U < (std::uint64_t{1} << 54U),
+              "moment sum bound");
 constexpr std::uint32_t kMaxStepLimitCdeg = RoiPrefilter::kMaxSpreadCdeg;
 
 void count_check(DecodeCounters& c, PacketCheck check) {

@@ -63,7 +63,8 @@ constexpr LaserGeometry make_geometry(const std::array<double, vlp16::kLasers>& 
 
 }  // namespace detail
 
-/// VLP-16: elevations and vertical offsets of docs/protocol-facts.md section 1.4.
+/// VLP-16: elevations and vertical offsets of the VLP-16 manual, table 9-1 (the offsets are
+/// 41.91 mm x tan(-elevation), which reproduces every value of the table).
 inline constexpr LaserGeometry kVlp16Geometry = detail::make_geometry(
     {-15, 1, -13, 3, -11, 5, -9, 7, -7, 9, -5, 11, -3, 13, -1, 15},
     {11.2, -0.7, 9.7, -2.2, 8.1, -3.7, 6.6, -5.1, 5.1, -6.6, 3.7, -8.1, 2.2, -9.7, 0.7, -11.2});

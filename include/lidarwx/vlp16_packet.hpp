@@ -1,6 +1,7 @@
 // Layout of the Velodyne VLP-16 / Puck data packet (UDP payload, 1206 bytes) and
-// the position packet (512 bytes). Source: docs/protocol-facts.md section 1, VLP-16
-// manual 63-9243 rev D chapter 9. All multi-byte fields are little-endian.
+// the position packet (512 bytes). Source: VLP-16 user manual 63-9243 rev D chapter 9
+// (section 9.3), cross-checked against the open decoders ros-drivers/velodyne and
+// valgur/velodyne_decoder. All multi-byte fields are little-endian.
 #pragma once
 
 #include <cstddef>
@@ -42,7 +43,8 @@ enum class ProductId : std::uint8_t {
   vlp32c = 0x28,
 };
 
-/// Position packet (payload offsets, docs/protocol-facts.md section 1.6).
+/// Position packet (payload offsets: VLP-16 manual section 9.3.3, tables 9-3 and 9-4, less
+/// the 42-byte frame header; valgur/velodyne_decoder reads the same offsets).
 inline constexpr std::size_t kPositionTimestampOffset = 198;
 inline constexpr std::size_t kPositionPpsOffset = 202;
 inline constexpr std::size_t kPositionNmeaOffset = 206;
