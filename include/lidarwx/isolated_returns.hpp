@@ -96,7 +96,7 @@ class IsolatedReturnCounter {
 
   /// Branch-free: both tests are unsigned range checks and the count takes 0 or 1. A count
   /// cannot overflow: the counter is reset every frame, and a frame holds fewer than
-  /// kMaxPacketsPerFrameLimit x 384 < 2^19 returns (sensor_pipeline.hpp).
+  /// kMaxPacketsPerFrameLimit x 384 < 2^19 returns (a static_assert in sensor_pipeline.cpp).
   template <std::size_t kSet>
   void add_to_set(const Point& p) {
     constexpr std::uint32_t kTurn = 36000;
