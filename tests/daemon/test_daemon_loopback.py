@@ -98,8 +98,11 @@ def common_frame_checks(frames, label):
     dts = [q["t"] - p["t"] for p, q in zip(frames, frames[1:])]
     mean = sum(dts) / len(dts)
     # Frame-synchronous status (docs/can.md): one per revolution at 600 rpm, intervals
-    # between half and one and a half cycles (plus one 10 ms executive step).
-    check(0.095 <= mean <= 0.105 and all(0.049 <= d <= 0.165 for d in dts),
+    # between half and one and a half cycles (plus one 10 ms executive step); on the wire
+    # the lower bound gives way by what two steps' compute times differ (1 ms, 5 ms under
+    # the sanitizers).
+    low = 0.045 if os.environ.get("LIDARWX_SANITIZED") == "1" else 0.049
+    check(0.095 <= mean <= 0.105 and all(low <= d <= 0.165 for d in dts),
           f"{label}: cycle 100 ms (mean {mean * 1000:.1f} ms, min {min(dts) * 1000:.1f}, "
           f"max {max(dts) * 1000:.1f})")
 
@@ -271,10 +274,12 @@ def case_wake_modes(lidarwxd, lidarwx, work):
               f"{c.get('decode.data_packets')})")
         check(any(f["valid"] and f["weather"] == "Clear" for f in frames), f"{label}: Valid Clear")
     drain, wake = results["drain"], results["wake"]
-    check(drain.get("executive.io_wakeups") == 0 and drain.get("executive.callbacks") ==
-          drain.get("executive.timer_wakeups"),
+    # The stop can end run() in the wake-up of a last period, before its callback.
+    timer = drain.get("executive.timer_wakeups", 0)
+    check(drain.get("executive.io_wakeups") == 0 and
+          timer - 1 <= drain.get("executive.callbacks", -1) <= timer,
           f"drain: one callback per period, none per datagram ({drain.get('executive.io_wakeups')} "
-          f"io, {drain.get('executive.timer_wakeups')} timer, {drain.get('executive.callbacks')} callbacks)")
+          f"io, {timer} timer, {drain.get('executive.callbacks')} callbacks)")
     check(wake.get("executive.io_wakeups", 0) >= wake.get("udp.received", 0) // 2,
           f"wake: a wake-up per datagram or so ({wake.get('executive.io_wakeups')} for "
           f"{wake.get('udp.received')})")

@@ -146,6 +146,12 @@ def run_case(lidarwxd, work, label, plan, extra=(), sources=("127.0.0.1",), sett
     return run
 
 
+def min_status_interval():
+    """Half a cycle less what two steps' compute times may differ by on the wire (docs/can.md):
+    1 ms, 5 ms under the sanitizers, whose step over a period's datagrams is several ms."""
+    return 0.045 if os.environ.get("LIDARWX_SANITIZED") == "1" else 0.049
+
+
 def integrity(run, cycle=True):
     """What must hold in any log under any fault: E2E CRC of both messages, alive counters
     +1 mod 15 without gaps, status intervals 0.5..1.5 cycles (+ one step), weather signals
@@ -158,8 +164,9 @@ def integrity(run, cycle=True):
             check(ok, f"{label}: {what}")
     if cycle and len(frames) > 1:
         dts = [q["t"] - p["t"] for p, q in zip(frames, frames[1:])]
-        check(all(0.049 <= x <= 0.165 for x in dts),
-              f"{label}: status intervals 49..165 ms (min {min(dts) * 1000:.0f}, "
+        low = min_status_interval()
+        check(all(low <= x <= 0.165 for x in dts),
+              f"{label}: status intervals {low * 1000:.0f}..165 ms (min {min(dts) * 1000:.0f}, "
               f"max {max(dts) * 1000:.0f})")
     check(all(f["state"] in ("Valid", "DegradedInput") for f in frames if f["valid"]) and
           all(f["valid"] or f["weather"] == "NotAssessable" for f in frames
