@@ -68,7 +68,7 @@ lidarwx_test(lidarwx_recording_tests
 file(GLOB LIDARWX_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 if(LIDARWX_SIM_TEST_SOURCES)
   lidarwx_test(lidarwx_sim_tests ${LIDARWX_SIM_TEST_SOURCES})
-  target_link_libraries(lidarwx_sim_tests PRIVATE lidarwx_sim)
+  target_link_libraries(lidarwx_sim_tests PRIVATE lidarwx_sim lidarwx_toml_guard)
 endif()
 
 # Host training and evaluation of the weather model (liblinear).

@@ -12,9 +12,10 @@ bool is_control(unsigned char u) {
   return (u < 0x20U && u != '\t' && u != '\n' && u != '\r') || u == 0x7FU;
 }
 
-// The code points whose whitespace test in toml++ 3.3.0 ends in __builtin_unreachable().
+// The code points whose whitespace test in toml++ 3.3.0 ends in __builtin_unreachable()
+// (U+00A1..U+0499, U+2C5E..U+3057 but U+3000, U+FB26..U+FEFE), with some margin.
 bool reaches_unreachable(char32_t c) {
-  return (c >= 0xA1 && c <= 0x499) || (c >= 0x2D06 && c <= 0x30FF && c != 0x3000) ||
+  return (c >= 0xA1 && c <= 0x499) || (c >= 0x2C5E && c <= 0x30FF && c != 0x3000) ||
          (c >= 0xF7A6 && c <= 0xFEFE);
 }
 
@@ -76,7 +77,7 @@ std::string unsafe_character_message(std::string_view text) {
   return line == 0 ? std::string{}
                    : "character toml++ 3.3.0 cannot read safely (line " + std::to_string(line) +
                          "): a control character, malformed UTF-8, or one of U+00A1..U+0499, "
-                         "U+2D06..U+30FF, U+F7A6..U+FEFE";
+                         "U+2C5E..U+30FF, U+F7A6..U+FEFE";
 }
 
 bool read_text_file(const std::string& path, std::string* text, std::string* error) {

@@ -1,7 +1,9 @@
 // Guard in front of toml++ for TOML text from outside. Debian 12's toml++ 3.3.0 reaches
 // __builtin_unreachable() -- undefined behaviour -- in its Unicode whitespace test
 // (is_non_ascii_horizontal_whitespace) for the code points U+00A1..U+0499,
-// U+2D06..U+30FF (but U+3000) and U+F7A6..U+FEFE, and it runs that test wherever
+// U+2C5E..U+3057 (but U+3000) and U+FB26..U+FEFE -- the guard refuses the slightly wider
+// U+2C5E..U+30FF and U+F7A6..U+FEFE, as it did before the first range was found to start
+// lower (fuzz_daemon_config, U+2CBB) -- and it runs that test wherever
 // whitespace may stand: after keys, inside values, after a backslash in a string (found by
 // fuzz_daemon_config; upstream toml++ issues 190 and 295). Which of those places a
 // character is in depends on toml++'s own parse, so the guard refuses such a character
