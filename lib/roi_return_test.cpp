@@ -5,12 +5,6 @@ namespace {
 
 constexpr std::uint32_t kMaxRaw = 65535;
 
-// z of a return as vlp16::make_point computes it.
-std::int32_t z_of(const LaserGeometry& g, std::uint32_t laser, std::uint32_t raw) {
-  return static_cast<std::int32_t>(vlp16::round_shift(
-      std::int64_t{raw} * g.sin_q30[laser] + g.vertical_offset_q[laser], 29U));
-}
-
 // Smallest raw distance in [0, kMaxRaw] where the monotone predicate holds (it is false
 // below some distance and true from there on); kMaxRaw + 1 if it never holds.
 template <class Predicate>
@@ -45,11 +39,15 @@ void RoiReturnTest::configure(const RoiBox& box, const LaserGeometry& geometry) 
     std::uint32_t lo = 0;
     std::uint32_t end = 0;  // one past the last
     if (rising) {
-      lo = first_true([&](std::uint32_t r) { return z_of(geometry, laser, r) >= box.z_min_mm; });
-      end = first_true([&](std::uint32_t r) { return z_of(geometry, laser, r) > box.z_max_mm; });
+      lo = first_true(
+          [&](std::uint32_t r) { return vlp16::z_mm(geometry, laser, r) >= box.z_min_mm; });
+      end = first_true(
+          [&](std::uint32_t r) { return vlp16::z_mm(geometry, laser, r) > box.z_max_mm; });
     } else {
-      lo = first_true([&](std::uint32_t r) { return z_of(geometry, laser, r) <= box.z_max_mm; });
-      end = first_true([&](std::uint32_t r) { return z_of(geometry, laser, r) < box.z_min_mm; });
+      lo = first_true(
+          [&](std::uint32_t r) { return vlp16::z_mm(geometry, laser, r) <= box.z_max_mm; });
+      end = first_true(
+          [&](std::uint32_t r) { return vlp16::z_mm(geometry, laser, r) < box.z_min_mm; });
     }
     lo = lo > min_range_raw ? lo : min_range_raw;
     BeamInterval& beam = beam_[laser];

@@ -34,19 +34,16 @@ class RoiReturnTest {
       return false;  // outside the z faces or nearer than the minimum range
     }
     const SinCos sc = sin_cos_cdeg(azimuth_cdeg);
-    const std::int64_t rho = (std::int64_t{distance_raw} * geometry_->cos_q30[laser]) >> 15U;
-    p.x_mm = static_cast<std::int32_t>(vlp16::round_shift(rho * sc.cos_q30, 44U));
+    const std::int64_t rho = vlp16::horizontal_q(*geometry_, laser, distance_raw);
+    p.x_mm = vlp16::x_mm(rho, sc);
     if (static_cast<std::uint32_t>(p.x_mm) - x_min_ > x_span_) {
       return false;
     }
-    p.y_mm = static_cast<std::int32_t>(-vlp16::round_shift(rho * sc.sin_q30, 44U));
+    p.y_mm = vlp16::y_mm(rho, sc);
     if (static_cast<std::uint32_t>(p.y_mm) - y_min_ > y_span_) {
       return false;
     }
-    p.z_mm = static_cast<std::int32_t>(vlp16::round_shift(
-        std::int64_t{distance_raw} * geometry_->sin_q30[laser] +
-            geometry_->vertical_offset_q[laser],
-        29U));
+    p.z_mm = vlp16::z_mm(*geometry_, laser, distance_raw);
     p.distance_mm = 2U * std::uint32_t{distance_raw};
     p.azimuth_cdeg = azimuth_cdeg;
     p.elevation_cdeg = geometry_->elevation_cdeg[laser];

@@ -85,19 +85,39 @@ constexpr std::int64_t round_shift(std::int64_t value, unsigned bits) {
   return (value + (std::int64_t{1} << (bits - 1U))) >> bits;
 }
 
-/// Cartesian point of one return. Fixed point: the horizontal range is kept in units of
-/// 2 mm * 2^-15 (< 2^31), times a Q1.30 sine gives < 2^61, one rounding to mm at the end.
+/// The fixed-point steps of make_point(), also used by the hot path's ROI test
+/// (roi_return_test.hpp), so both compute the same millimetres by construction.
+/// Horizontal range in units of 2 mm * 2^-15 (< 2^31).
+inline std::int64_t horizontal_q(const LaserGeometry& geometry, std::uint32_t laser,
+                                 std::uint16_t distance_raw) {
+  return (std::int64_t{distance_raw} * geometry.cos_q30[laser]) >> 15U;
+}
+/// x (REP-103, forward) in mm: the horizontal range times a Q1.30 cosine (< 2^61), rounded once.
+inline std::int32_t x_mm(std::int64_t horizontal, const SinCos& sc) {
+  return static_cast<std::int32_t>(round_shift(horizontal * sc.cos_q30, 44U));
+}
+/// y (REP-103, left) in mm: Velodyne azimuths turn clockwise.
+inline std::int32_t y_mm(std::int64_t horizontal, const SinCos& sc) {
+  return static_cast<std::int32_t>(-round_shift(horizontal * sc.sin_q30, 44U));
+}
+/// z in mm, the laser's vertical offset included.
+inline std::int32_t z_mm(const LaserGeometry& geometry, std::uint32_t laser,
+                         std::uint32_t distance_raw) {
+  return static_cast<std::int32_t>(round_shift(
+      std::int64_t{distance_raw} * geometry.sin_q30[laser] + geometry.vertical_offset_q[laser],
+      29U));
+}
+
+/// Cartesian point of one return, from the steps above.
 inline Point make_point(const LaserGeometry& geometry, std::uint32_t laser,
                         std::uint16_t distance_raw, std::uint8_t intensity,
                         std::uint16_t azimuth_cdeg, std::uint8_t echo) {
   const SinCos sc = sin_cos_cdeg(azimuth_cdeg);
-  const std::int64_t rho = (std::int64_t{distance_raw} * geometry.cos_q30[laser]) >> 15U;
-  const std::int64_t z_q = std::int64_t{distance_raw} * geometry.sin_q30[laser] +
-                           geometry.vertical_offset_q[laser];
+  const std::int64_t rho = horizontal_q(geometry, laser, distance_raw);
   Point p{};
-  p.x_mm = static_cast<std::int32_t>(round_shift(rho * sc.cos_q30, 44U));
-  p.y_mm = static_cast<std::int32_t>(-round_shift(rho * sc.sin_q30, 44U));
-  p.z_mm = static_cast<std::int32_t>(round_shift(z_q, 29U));
+  p.x_mm = x_mm(rho, sc);
+  p.y_mm = y_mm(rho, sc);
+  p.z_mm = z_mm(geometry, laser, distance_raw);
   p.distance_mm = 2U * std::uint32_t{distance_raw};
   p.azimuth_cdeg = azimuth_cdeg;
   p.elevation_cdeg = geometry.elevation_cdeg[laser];
