@@ -1,5 +1,7 @@
 #include "lidarwx/can_messages.hpp"
 
+#include "lidarwx/fixed_point.hpp"
+
 namespace lidarwx {
 namespace {
 
@@ -68,13 +70,11 @@ E2eProfile1Config e2e_config(std::uint16_t data_id, E2eDataIdMode mode) {
 
 /// Q8.8 mm/h -> 0.1 mm/h: round(q8 * 10 / 256); 65535 -> 2560.
 std::uint16_t tenths_mm_h(std::uint16_t rain_q8) {
-  return static_cast<std::uint16_t>((std::uint32_t{rain_q8} * 10U + 128U) >> 8);
+  return static_cast<std::uint16_t>(round_shift(std::int64_t{rain_q8} * 10, 8));
 }
 
 std::uint16_t interval_mor(std::int32_t mor_m) {
-  return mor_m <= 0 ? std::uint16_t{0}
-         : mor_m > kCanIntervalMax ? kCanIntervalMax
-                                   : static_cast<std::uint16_t>(mor_m);
+  return static_cast<std::uint16_t>(clamp<std::int32_t>(mor_m, 0, kCanIntervalMax));
 }
 
 std::uint16_t low16(std::uint32_t v) { return static_cast<std::uint16_t>(v & 0xFFFFU); }
@@ -93,11 +93,11 @@ PageValues page_values(const DiagnosticCounters& c, DiagPage page) {
     case DiagPage::frames: {
       const std::uint32_t half_percent = (std::uint32_t{c.loss_permille} + 2U) / 5U;
       return {low16(c.frames), low16(c.incomplete_frames),
-              static_cast<std::uint8_t>(half_percent > 255U ? 255U : half_percent)};
+              saturate<std::uint8_t>(half_percent)};
     }
     case DiagPage::classification:
       return {low16(c.frames_classified),
-              static_cast<std::uint16_t>(c.roi_points > 0xFFFFU ? 0xFFFFU : c.roi_points),
+              saturate<std::uint16_t>(c.roi_points),
               c.saturated_features};
     case DiagPage::timing:
       return {low16(c.deadline_misses), low16(c.can_send_busy), low8(c.can_send_failed)};
@@ -107,11 +107,9 @@ PageValues page_values(const DiagnosticCounters& c, DiagPage page) {
       return {low16(c.timeline_resyncs), low16(c.reordered_packets), c.output_faults};
     case DiagPage::novelty: {
       // Distance d^2 in whole units, 12 bits saturated; reason in the top nibble.
-      const std::int64_t units = (std::int64_t{c.last_novelty_distance_q16} + 32768) >> 16;
-      const std::uint32_t distance =
-          units <= 0 ? 0U
-                     : (units >= kDiagNoveltyDistanceMax ? kDiagNoveltyDistanceMax
-                                                         : static_cast<std::uint32_t>(units));
+      const std::int64_t units = round_shift(c.last_novelty_distance_q16, 16);
+      const auto distance = static_cast<std::uint32_t>(
+          clamp<std::int64_t>(units, 0, kDiagNoveltyDistanceMax));
       const std::uint32_t reason = c.last_novelty_reason & 0x0FU;
       return {low16(c.not_assessable_frames), static_cast<std::uint16_t>(distance | (reason << 12)),
               c.last_novelty_feature};
@@ -179,11 +177,9 @@ StatusSignals status_signals(const WeatherStatus& status) {
   s.weather_class = static_cast<std::uint8_t>(status.weather);
   // Q0.16 -> 0.5 % steps: round(p * 200), at most 200.
   s.confidence_half_percent =
-      static_cast<std::uint8_t>((std::uint32_t{status.confidence_q16} * 200U + 32768U) >> 16);
+      static_cast<std::uint8_t>(round_shift(std::int64_t{status.confidence_q16} * 200, 16));
   if (status.mor_available) {
-    s.mor_m = status.mor_m <= 0 ? std::uint16_t{0}
-              : status.mor_m > kCanMorMax ? kCanMorMax
-                                          : static_cast<std::uint16_t>(status.mor_m);
+    s.mor_m = static_cast<std::uint16_t>(clamp<std::int32_t>(status.mor_m, 0, kCanMorMax));
   }
   if (status.rain_rate_available) {
     s.rain_rate_0p1_mm_h = tenths_mm_h(status.rain_rate_q8);  // <= 2560, below the maximum

@@ -1,11 +1,9 @@
 #include "lidarwx/cyclic_task.hpp"
 
+#include "lidarwx/fixed_point.hpp"
+
 namespace lidarwx {
 namespace {
-
-void add_saturating(std::uint32_t& counter, std::uint32_t n) {
-  counter = n > UINT32_MAX - counter ? UINT32_MAX : counter + n;
-}
 
 vlp16::ReturnMode forced_mode(vlp16::ReturnModeSetting setting, bool* forced) {
   *forced = true;
@@ -52,8 +50,7 @@ MonotonicUs next_slot(MonotonicUs due, MonotonicUs cycle, MonotonicUs now,
   MonotonicUs next = due + cycle;
   if (next <= now) {
     const MonotonicUs skipped = (now - next) / cycle + 1;
-    add_saturating(missed, skipped > MonotonicUs{UINT32_MAX} ? UINT32_MAX
-                                                               : static_cast<std::uint32_t>(skipped));
+    add_saturating(missed, saturate<std::uint32_t>(skipped));
     next += skipped * cycle;
   }
   return next;
@@ -137,7 +134,7 @@ void CyclicTask::handle_frame(const FrameResult& frame, StepReport& report) {
   count_up(counters_.frames);
   report.frames_completed = static_cast<std::uint16_t>(report.frames_completed + 1U);
   const std::uint64_t samples = frame.moments.samples();
-  last_roi_points_ = samples > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(samples);
+  last_roi_points_ = saturate<std::uint32_t>(samples);
   WeatherDecision decision{};
   bool classified = false;
   if (model_usable_for(frame.info)) {

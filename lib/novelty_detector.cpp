@@ -1,17 +1,10 @@
 // Novelty checks of a frame's standardised features. Formats and bounds: novelty_detector.hpp.
 #include "lidarwx/novelty_detector.hpp"
 
+#include "lidarwx/fixed_point.hpp"
+
 namespace lidarwx {
 namespace {
-
-/// v / 2^s rounded half up; s in [1, 63].
-constexpr std::int64_t rshift_round(std::int64_t v, unsigned s) {
-  return (v >> s) + ((v >> (s - 1U)) & 1);
-}
-
-constexpr std::int64_t clamp64(std::int64_t v, std::int64_t limit) {
-  return v > limit ? limit : (v < -limit ? -limit : v);
-}
 
 // |W e| <= 2^31 * 2^24 per term, kFeatureCount terms: the row accumulator stays below 2^63.
 static_assert(kFeatureCount * (std::uint64_t{1} << 55) < (std::uint64_t{1} << 63),
@@ -47,7 +40,7 @@ ClassDistance class_distance(const std::array<std::int32_t, kFeatureCount>& z,
     for (std::size_t b = 0; b <= a; ++b) {
       acc += static_cast<std::int64_t>(g.whiten_q16[row + active[b]]) * e[active[b]];
     }
-    const std::int64_t y = clamp64(rshift_round(acc, 16), kNoveltyYLimitQ16);
+    const std::int64_t y = clamp(round_shift(acc, 16), -std::int64_t{kNoveltyYLimitQ16}, std::int64_t{kNoveltyYLimitQ16});
     const std::int64_t y2 = y * y;
     out.d2_q32 += y2;
     if (y2 > top) {
@@ -113,8 +106,8 @@ NoveltyResult assess_novelty(const std::array<std::int32_t, kFeatureCount>& z,
       nearest = d;
     }
   }
-  const std::int64_t d2_q16 = rshift_round(nearest.d2_q32, 16);
-  result.distance_q16 = d2_q16 > INT32_MAX ? INT32_MAX : static_cast<std::int32_t>(d2_q16);
+  const std::int64_t d2_q16 = round_shift(nearest.d2_q32, 16);
+  result.distance_q16 = saturate<std::int32_t>(d2_q16);
 
   std::int64_t worst_excess = 0;
   for (std::size_t f = 0; f < kFeatureCount; ++f) {

@@ -1,5 +1,7 @@
 #include "lidarwx/sensor_pipeline.hpp"
 
+#include "lidarwx/fixed_point.hpp"
+
 namespace lidarwx {
 
 using vlp16::PacketCheck;
@@ -32,10 +34,6 @@ void count_check(DecodeCounters& c, PacketCheck check) {
     case PacketCheck::bad_timestamp: count_up(c.bad_timestamp); break;
     case PacketCheck::bad_position_packet: count_up(c.bad_position_packet); break;
   }
-}
-
-void add_saturating(std::uint32_t& counter, std::uint32_t amount) {
-  counter = UINT32_MAX - counter < amount ? UINT32_MAX : counter + amount;
 }
 
 constexpr std::int64_t kHourUs = vlp16::kMicrosecondsPerHour;
@@ -369,7 +367,7 @@ void SensorPipeline::count_missing(const vlp16::PacketLayout& layout) {
                   : 0U;
     if (periods > 1U) {
       const std::uint64_t missing = periods - 1U;
-      const std::uint32_t m = missing > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(missing);
+      const std::uint32_t m = saturate<std::uint32_t>(missing);
       add_saturating(counters_.missing_packets, m);
       if (frame_open_) {
         add_saturating(frame_.missing_packets, m);

@@ -2,20 +2,12 @@
 #include "lidarwx/weather_model.hpp"
 
 #include "lidarwx/crc32.hpp"
+#include "lidarwx/fixed_point.hpp"
 
 namespace lidarwx {
 namespace {
 
 // ---- arithmetic helpers --------------------------------------------------------------------
-
-/// v / 2^s rounded half up; s in [0, 63].
-constexpr std::int64_t rshift_round(std::int64_t v, unsigned s) {
-  return s == 0U ? v : (v >> s) + ((v >> (s - 1U)) & 1);
-}
-
-constexpr std::int32_t sat32(std::int64_t v) {
-  return v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : static_cast<std::int32_t>(v));
-}
 
 /// 2^e exactly, |e| <= 62 (bounded loop, no libm).
 double pow2(int e) {
@@ -77,7 +69,7 @@ std::int32_t mor_from_log2_q16(std::int32_t y) {
 
 /// Rain-rate head output in Q32.32 -> Q8.8 mm/h clamped to [0, 65535].
 std::uint16_t rain_q8_from_q32(std::int64_t y_q32) {
-  const std::int64_t y = rshift_round(y_q32, kScoreFracBits - 8);
+  const std::int64_t y = round_shift(y_q32, kScoreFracBits - 8);
   return static_cast<std::uint16_t>(y < 0 ? 0 : (y > 65535 ? 65535 : y));
 }
 
@@ -259,7 +251,7 @@ std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped
   const double magnitude = v < 0.0 ? -v : v;
   const std::int64_t whole = static_cast<std::int64_t>(magnitude);
   const std::int64_t r = whole + (magnitude - static_cast<double>(whole) >= 0.5 ? 1 : 0);
-  return sat32(v < 0.0 ? -r : r);
+  return saturate<std::int32_t>(v < 0.0 ? -r : r);
 }
 
 Status quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
@@ -280,10 +272,10 @@ std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling,
                          std::uint8_t* saturated) {
   const std::int64_t d = static_cast<std::int64_t>(x_q) - scaling.mean_q;  // |d| < 2^32
   const unsigned shift = scaling.shift > kMaxScaleShift ? 62U : scaling.shift;
-  const std::int64_t z = rshift_round(d * scaling.scale_q, shift);     // |d * s| < 2^63
+  const std::int64_t z = round_shift(d * scaling.scale_q, shift);     // |d * s| < 2^63
   if (z > kZLimitQ16 || z < -kZLimitQ16) {
-    if (saturated != nullptr && *saturated != UINT8_MAX) {
-      ++*saturated;
+    if (saturated != nullptr) {
+      count_up(*saturated);
     }
     return z > 0 ? kZLimitQ16 : -kZLimitQ16;
   }
@@ -300,8 +292,9 @@ std::uint32_t exp2_neg_q30(std::uint32_t u_q16) {
   const std::uint32_t rem = frac & 0xFFU;
   const std::uint32_t hi = kExp2Table[i];
   const std::uint32_t lo = kExp2Table[i + 1U];
-  const std::uint32_t t = hi - (((hi - lo) * rem + 128U) >> 8);  // (hi - lo) < 2^22
-  return k == 0U ? t : (t >> k) + ((t >> (k - 1U)) & 1U);
+  // (hi - lo) < 2^22
+  const std::int64_t t = std::int64_t{hi} - round_shift(std::int64_t{hi - lo} * rem, 8);
+  return static_cast<std::uint32_t>(round_shift(t, k));
 }
 
 std::array<std::uint16_t, kClassCount> calibrated_probabilities(
@@ -309,8 +302,8 @@ std::array<std::uint16_t, kClassCount> calibrated_probabilities(
   std::array<std::int32_t, kClassCount> l{};
   std::int32_t l_max = INT32_MIN;
   for (std::size_t c = 0; c < kClassCount; ++c) {
-    const std::int64_t margin_q16 = sat32(rshift_round(score[c], kScoreFracBits - 16));
-    l[c] = sat32(rshift_round(margin_q16 * model.calibration_q16[c], 16));  // < 2^62
+    const std::int64_t margin_q16 = saturate<std::int32_t>(round_shift(score[c], kScoreFracBits - 16));
+    l[c] = saturate<std::int32_t>(round_shift(margin_q16 * model.calibration_q16[c], 16));  // < 2^62
     l_max = l[c] > l_max ? l[c] : l_max;
   }
   std::array<std::uint64_t, kClassCount> e{};
@@ -354,11 +347,11 @@ WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherM
 
   const bool intervals = (model.regression_heads & kHeadIntervals) != 0U;
   if (d.cls == WeatherClass::fog && (model.regression_heads & kHeadLog2Mor) != 0U) {
-    const std::int32_t y = sat32(rshift_round(evaluate(model.log2_mor, z), kScoreFracBits - 16));
+    const std::int32_t y = saturate<std::int32_t>(round_shift(evaluate(model.log2_mor, z), kScoreFracBits - 16));
     d.mor_m = mor_from_log2_q16(y);
     if (intervals) {
-      d.mor_low_m = mor_from_log2_q16(sat32(std::int64_t{y} + model.intervals.log2_mor_low_q16));
-      d.mor_high_m = mor_from_log2_q16(sat32(std::int64_t{y} + model.intervals.log2_mor_high_q16));
+      d.mor_low_m = mor_from_log2_q16(saturate<std::int32_t>(std::int64_t{y} + model.intervals.log2_mor_low_q16));
+      d.mor_high_m = mor_from_log2_q16(saturate<std::int32_t>(std::int64_t{y} + model.intervals.log2_mor_high_q16));
     }
   }
   if (d.cls == WeatherClass::rain && (model.regression_heads & kHeadRainRate) != 0U) {

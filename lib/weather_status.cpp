@@ -1,13 +1,8 @@
 #include "lidarwx/weather_status.hpp"
 
+#include "lidarwx/fixed_point.hpp"
+
 namespace lidarwx {
-namespace {
-
-std::uint16_t saturate16(std::uint32_t v) {
-  return v > UINT16_MAX ? static_cast<std::uint16_t>(UINT16_MAX) : static_cast<std::uint16_t>(v);
-}
-
-}  // namespace
 
 const char* to_string(SystemState state) {
   switch (state) {
@@ -83,8 +78,8 @@ void StatusTracker::note_frame(const FrameInfo& info, const WeatherDecision* dec
     return;
   }
   WindowEntry& entry = window_[window_next_];
-  entry.packets = saturate16(info.packets);
-  entry.missing = saturate16(info.missing_packets);
+  entry.packets = saturate<std::uint16_t>(info.packets);
+  entry.missing = saturate<std::uint16_t>(info.missing_packets);
   entry.complete = info.complete;
   window_next_ = static_cast<std::uint8_t>((window_next_ + 1U) % config_.quality_window_frames);
   if (window_used_ < config_.quality_window_frames) {
@@ -211,7 +206,7 @@ void StatusTracker::refresh_weather_fields() {
   const WeatherClass reported = hysteresis_.reported();
   status_.weather = reported;
   status_.confidence_q16 = confidence_.has_value() && reported != WeatherClass::not_assessable
-                               ? saturate16(static_cast<std::uint32_t>(
+                               ? saturate<std::uint16_t>(static_cast<std::uint32_t>(
                                      confidence_.value()))
                                : 0U;
   status_.mor_available = status_.valid && reported == WeatherClass::fog &&
@@ -221,7 +216,7 @@ void StatusTracker::refresh_weather_fields() {
                                 (regression_heads_ & kHeadRainRate) != 0U &&
                                 rain_rate_.has_value();
   status_.rain_rate_q8 =
-      status_.rain_rate_available ? saturate16(static_cast<std::uint32_t>(rain_rate_.value()))
+      status_.rain_rate_available ? saturate<std::uint16_t>(static_cast<std::uint32_t>(rain_rate_.value()))
                                   : 0U;
   // The intervals follow their point value, when the model has them.
   const bool intervals = (regression_heads_ & kHeadIntervals) != 0U;
@@ -230,10 +225,10 @@ void StatusTracker::refresh_weather_fields() {
   status_.mor_high_m = status_.mor_interval_available ? mor_high_.value() : 0;
   status_.rain_interval_available = status_.rain_rate_available && intervals;
   status_.rain_low_q8 =
-      status_.rain_interval_available ? saturate16(static_cast<std::uint32_t>(rain_low_.value()))
+      status_.rain_interval_available ? saturate<std::uint16_t>(static_cast<std::uint32_t>(rain_low_.value()))
                                       : 0U;
   status_.rain_high_q8 =
-      status_.rain_interval_available ? saturate16(static_cast<std::uint32_t>(rain_high_.value()))
+      status_.rain_interval_available ? saturate<std::uint16_t>(static_cast<std::uint32_t>(rain_high_.value()))
                                       : 0U;
 }
 

@@ -10,6 +10,8 @@
 
 #include <cstdint>
 
+#include "lidarwx/fixed_point.hpp"
+
 namespace lidarwx {
 
 inline constexpr std::uint8_t kMaxSmoothingShift = 7;
@@ -23,24 +25,21 @@ class ExponentialSmoother {
   }
   /// The first sample after reset() is taken as is.
   void add(std::int32_t sample, std::uint8_t shift) {
-    const std::int64_t x = std::int64_t{clamp(sample)} * 256;
+    const std::int64_t x = std::int64_t{clamp(sample, 0, kMaxSample)} * 256;
     if (!has_value_) {
       state_q8_ = x;
       has_value_ = true;
       return;
     }
     const std::int64_t diff = x - state_q8_;
-    state_q8_ += shift == 0U ? diff : (diff + (std::int64_t{1} << (shift - 1U))) >> shift;
+    state_q8_ += round_shift(diff, shift);
   }
   bool has_value() const { return has_value_; }
   /// Rounded to the input's unit.
-  std::int32_t value() const { return static_cast<std::int32_t>((state_q8_ + 128) >> 8); }
+  std::int32_t value() const { return static_cast<std::int32_t>(round_shift(state_q8_, 8)); }
 
  private:
-  static std::int32_t clamp(std::int32_t v) {
-    constexpr std::int32_t kMax = (std::int32_t{1} << 30) - 1;
-    return v < 0 ? 0 : (v > kMax ? kMax : v);
-  }
+  static constexpr std::int32_t kMaxSample = (std::int32_t{1} << 30) - 1;
   std::int64_t state_q8_ = 0;
   bool has_value_ = false;
 };

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lidarwx/fixed_point.hpp"
 #include "lidarwx/point.hpp"
 #include "lidarwx/status.hpp"
 

@@ -19,11 +19,4 @@ enum class [[nodiscard]] Status : std::uint8_t {
 /// Human-readable name of a status, for logs. Never returns null.
 const char* to_string(Status status);
 
-/// Monotonic counter increment that stops at the maximum instead of wrapping.
-inline void count_up(std::uint32_t& counter) {
-  if (counter != UINT32_MAX) {
-    ++counter;
-  }
-}
-
 }  // namespace lidarwx

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lidarwx/fixed_point.hpp"
 #include "lidarwx/point.hpp"
 #include "lidarwx/sensor_model.hpp"
 #include "lidarwx/trig_table.hpp"
@@ -78,11 +79,6 @@ constexpr std::uint16_t interpolate_azimuth(std::uint16_t azimuth, std::uint16_t
     a -= kFullTurnCdeg;
   }
   return static_cast<std::uint16_t>(a);
-}
-
-/// Rounded arithmetic right shift (GCC and Clang shift signed values arithmetically).
-constexpr std::int64_t round_shift(std::int64_t value, unsigned bits) {
-  return (value + (std::int64_t{1} << (bits - 1U))) >> bits;
 }
 
 /// The fixed-point steps of make_point(), also used by the hot path's ROI test
