@@ -16,7 +16,7 @@ install(FILES include/lidarwx/lidarwx_c.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR
 # The header's users are C compilers: prove it is strict C99 on every target.
 enable_language(C)
 add_library(lidarwx_c_header_check OBJECT c_header_check.c)
-target_include_directories(lidarwx_c_header_check PRIVATE include)
+target_include_directories(lidarwx_c_header_check PRIVATE include ${PROJECT_SOURCE_DIR}/include)
 set_target_properties(lidarwx_c_header_check PROPERTIES
   C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(lidarwx_c_header_check PRIVATE -Wall -Wextra -Wpedantic -Werror)

@@ -118,32 +118,12 @@ int lidarwx_sensor_counters(const lidarwx_sensor_t* sensor, lidarwx_counters_t* 
     return LIDARWX_INVALID_ARGUMENT;
   }
   const lidarwx::DecodeCounters& c = pipeline(sensor)->counters();
-  // Field by field: the C struct must not depend on the C++ layout.
-  static_assert(sizeof(lidarwx_counters_t) == sizeof(lidarwx::DecodeCounters),
-                "a DecodeCounters field was added or removed: update lidarwx_counters_t");
-  out->datagrams = c.datagrams;
-  out->data_packets = c.data_packets;
-  out->position_packets = c.position_packets;
-  out->wrong_size = c.wrong_size;
-  out->bad_block_flag = c.bad_block_flag;
-  out->bad_azimuth = c.bad_azimuth;
-  out->unknown_return_mode = c.unknown_return_mode;
-  out->return_mode_mismatch = c.return_mode_mismatch;
-  out->non_monotonic_azimuth = c.non_monotonic_azimuth;
-  out->dual_pair_mismatch = c.dual_pair_mismatch;
-  out->bad_timestamp = c.bad_timestamp;
-  out->timestamp_regressions = c.timestamp_regressions;
-  out->awaiting_detection = c.awaiting_detection;
-  out->unsupported_sensor = c.unsupported_sensor;
-  out->missing_packets = c.missing_packets;
-  out->frames = c.frames;
-  out->incomplete_frames = c.incomplete_frames;
-  out->overlong_frames = c.overlong_frames;
-  out->points_refused = c.points_refused;
-  out->timeline_resyncs = c.timeline_resyncs;
-  out->reordered_packets = c.reordered_packets;
-  out->unknown_product = c.unknown_product;
-  out->bad_position_packet = c.bad_position_packet;
+  // Field by field, both structs generated from one list: the C layout stays C's own.
+#define LIDARWX_COPY_COUNTER(name) out->name = c.name;
+#define LIDARWX_COPY_CHECK(name, text) out->name = c.name;
+  LIDARWX_DECODE_COUNTERS(LIDARWX_COPY_COUNTER, LIDARWX_COPY_CHECK)
+#undef LIDARWX_COPY_CHECK
+#undef LIDARWX_COPY_COUNTER
   return LIDARWX_OK;
 }
 

@@ -96,15 +96,13 @@ const char* to_string(ReturnMode mode) {
 const char* to_string(PacketCheck check) {
   switch (check) {
     case PacketCheck::ok: return "ok";
-    case PacketCheck::wrong_size: return "wrong datagram size";
-    case PacketCheck::bad_block_flag: return "bad block flag";
-    case PacketCheck::bad_azimuth: return "azimuth >= 36000";
-    case PacketCheck::unknown_return_mode: return "unknown return mode";
-    case PacketCheck::return_mode_mismatch: return "return mode differs from configuration";
-    case PacketCheck::non_monotonic_azimuth: return "non-monotonic azimuth";
-    case PacketCheck::dual_pair_mismatch: return "dual-return pair azimuths differ";
-    case PacketCheck::bad_timestamp: return "timestamp >= 1 hour";
-    case PacketCheck::bad_position_packet: return "512 bytes but no position packet layout";
+#define LIDARWX_IGNORE(name)
+#define LIDARWX_CHECK_NAME(name, text) \
+  case PacketCheck::name:              \
+    return text;
+      LIDARWX_DECODE_COUNTERS(LIDARWX_IGNORE, LIDARWX_CHECK_NAME)
+#undef LIDARWX_CHECK_NAME
+#undef LIDARWX_IGNORE
   }
   return "unknown check";
 }

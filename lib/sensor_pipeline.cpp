@@ -24,15 +24,14 @@ constexpr std::uint32_t kMaxStepLimitCdeg = RoiPrefilter::kMaxSpreadCdeg;
 void count_check(DecodeCounters& c, PacketCheck check) {
   switch (check) {
     case PacketCheck::ok: break;
-    case PacketCheck::wrong_size: count_up(c.wrong_size); break;
-    case PacketCheck::bad_block_flag: count_up(c.bad_block_flag); break;
-    case PacketCheck::bad_azimuth: count_up(c.bad_azimuth); break;
-    case PacketCheck::unknown_return_mode: count_up(c.unknown_return_mode); break;
-    case PacketCheck::return_mode_mismatch: count_up(c.return_mode_mismatch); break;
-    case PacketCheck::non_monotonic_azimuth: count_up(c.non_monotonic_azimuth); break;
-    case PacketCheck::dual_pair_mismatch: count_up(c.dual_pair_mismatch); break;
-    case PacketCheck::bad_timestamp: count_up(c.bad_timestamp); break;
-    case PacketCheck::bad_position_packet: count_up(c.bad_position_packet); break;
+#define LIDARWX_IGNORE(name)
+#define LIDARWX_COUNT_CHECK(name, text) \
+  case PacketCheck::name:               \
+    count_up(c.name);                   \
+    break;
+      LIDARWX_DECODE_COUNTERS(LIDARWX_IGNORE, LIDARWX_COUNT_CHECK)
+#undef LIDARWX_COUNT_CHECK
+#undef LIDARWX_IGNORE
   }
 }
 
@@ -62,12 +61,11 @@ bool precedes(std::uint32_t timeline_a, std::uint32_t stamp_a, std::uint32_t tim
 
 std::uint32_t malformed_datagrams(const DecodeCounters& c) {
   std::uint32_t sum = 0;
-  for (const std::uint32_t v : {c.wrong_size, c.bad_block_flag, c.bad_azimuth,
-                                c.unknown_return_mode, c.return_mode_mismatch,
-                                c.non_monotonic_azimuth, c.dual_pair_mismatch, c.bad_timestamp,
-                                c.bad_position_packet}) {
-    add_saturating(sum, v);
-  }
+#define LIDARWX_IGNORE(name)
+#define LIDARWX_ADD_CHECK(name, text) add_saturating(sum, c.name);
+  LIDARWX_DECODE_COUNTERS(LIDARWX_IGNORE, LIDARWX_ADD_CHECK)
+#undef LIDARWX_ADD_CHECK
+#undef LIDARWX_IGNORE
   return sum;
 }
 

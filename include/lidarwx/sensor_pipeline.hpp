@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lidarwx/decode_counter_list.h"
 #include "lidarwx/features.hpp"
 #include "lidarwx/isolated_returns.hpp"
 #include "lidarwx/point_buffer.hpp"
@@ -69,37 +70,13 @@ struct PipelineConfig {
 Status validate(const PipelineConfig& config);
 
 /// Data-fault counters: monotonic, saturating at UINT32_MAX.
+/// One field per entry of decode_counter_list.h, in its order (the list documents them).
 struct DecodeCounters {
-  std::uint32_t datagrams = 0;          ///< every call of process_datagram()
-  /// Accepted onto the timeline: decoded at once, or held in the reorder window and decoded
-  /// in order by a later call, release_held() or flush().
-  std::uint32_t data_packets = 0;
-  std::uint32_t position_packets = 0;   ///< 512-byte telemetry datagrams, ignored
-  std::uint32_t wrong_size = 0;
-  std::uint32_t bad_block_flag = 0;
-  std::uint32_t bad_azimuth = 0;
-  std::uint32_t unknown_return_mode = 0;
-  std::uint32_t return_mode_mismatch = 0;
-  std::uint32_t non_monotonic_azimuth = 0;
-  std::uint32_t dual_pair_mismatch = 0;
-  std::uint32_t bad_timestamp = 0;
-  /// Skipped off the timeline: a duplicate, a packet older than the last decoded one or
-  /// beyond kMaxForwardGapUs, including the first kResyncPackets - 1 of a new timeline.
-  std::uint32_t timestamp_regressions = 0;
-  std::uint32_t awaiting_detection = 0;     ///< skipped while the sensor model is undecided
-  std::uint32_t unsupported_sensor = 0;     ///< skipped: detected or stamped as non-VLP-16
-  std::uint32_t missing_packets = 0;        ///< inferred from timestamp gaps on a timeline
-  std::uint32_t frames = 0;
-  std::uint32_t incomplete_frames = 0;
-  std::uint32_t overlong_frames = 0;
-  std::uint32_t points_refused = 0;         ///< caller's point buffer was full
-  std::uint32_t timeline_resyncs = 0;       ///< sustained timestamp jumps: a fresh timeline begun
-  std::uint32_t reordered_packets = 0;      ///< late packets accepted inside the reorder window
-  /// Data packets whose product byte (offset 1205) names no sensor (e.g. 0x00, 0xFF):
-  /// still decoded as the configured sensor, or as the one their packet timing shows.
-  std::uint32_t unknown_product = 0;
-  /// 512-byte datagrams not laid out as a position packet: malformed, skipped.
-  std::uint32_t bad_position_packet = 0;
+#define LIDARWX_COUNTER_FIELD(name) std::uint32_t name = 0;
+#define LIDARWX_CHECK_FIELD(name, text) std::uint32_t name = 0;
+  LIDARWX_DECODE_COUNTERS(LIDARWX_COUNTER_FIELD, LIDARWX_CHECK_FIELD)
+#undef LIDARWX_CHECK_FIELD
+#undef LIDARWX_COUNTER_FIELD
 };
 
 /// Datagrams refused by a layout check, any reason (the sum of the check counters,

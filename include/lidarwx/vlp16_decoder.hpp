@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lidarwx/decode_counter_list.h"
 #include "lidarwx/fixed_point.hpp"
 #include "lidarwx/point.hpp"
 #include "lidarwx/sensor_model.hpp"
@@ -18,17 +19,15 @@
 namespace lidarwx::vlp16 {
 
 /// Outcome of checking one datagram. Everything but `ok` is counted and the packet skipped.
+/// ok, or why a datagram is refused: the CHECK entries of decode_counter_list.h, in order
+/// (each is counted in the DecodeCounters field of the same name).
 enum class PacketCheck : std::uint8_t {
   ok = 0,
-  wrong_size,
-  bad_block_flag,
-  bad_azimuth,            ///< an azimuth field >= 36000
-  unknown_return_mode,    ///< return-mode byte unknown and no mode configured
-  return_mode_mismatch,   ///< byte names a valid mode other than the configured one
-  non_monotonic_azimuth,  ///< a block-to-block step that is negative or above the limit
-  dual_pair_mismatch,     ///< dual mode: the two blocks of a pair disagree on azimuth
-  bad_timestamp,          ///< top-of-hour microseconds >= 3.6e9
-  bad_position_packet,    ///< 512 bytes, but not laid out as a position packet
+#define LIDARWX_IGNORE(name)
+#define LIDARWX_CHECK_ENUMERATOR(name, text) name,
+  LIDARWX_DECODE_COUNTERS(LIDARWX_IGNORE, LIDARWX_CHECK_ENUMERATOR)
+#undef LIDARWX_CHECK_ENUMERATOR
+#undef LIDARWX_IGNORE
 };
 
 const char* to_string(PacketCheck check);

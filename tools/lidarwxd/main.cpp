@@ -134,21 +134,13 @@ void print_counters(const host::UdpPacketSource& udp, const CyclicTask& task,
                u.received, u.dropped_oversize, u.dropped_short, u.filtered_source,
                u.recv_errors, u.batches);
   const DecodeCounters& d = task.decode_counters();
-  std::fprintf(stderr,
-               "lidarwxd: decode: datagrams=%u data_packets=%u position_packets=%u "
-               "wrong_size=%u bad_block_flag=%u bad_azimuth=%u unknown_return_mode=%u "
-               "return_mode_mismatch=%u non_monotonic_azimuth=%u dual_pair_mismatch=%u "
-               "bad_timestamp=%u timestamp_regressions=%u awaiting_detection=%u "
-               "unsupported_sensor=%u missing_packets=%u frames=%u incomplete_frames=%u "
-               "overlong_frames=%u points_refused=%u timeline_resyncs=%u reordered_packets=%u "
-               "unknown_product=%u bad_position_packet=%u\n",
-               d.datagrams, d.data_packets, d.position_packets, d.wrong_size, d.bad_block_flag,
-               d.bad_azimuth, d.unknown_return_mode, d.return_mode_mismatch,
-               d.non_monotonic_azimuth, d.dual_pair_mismatch, d.bad_timestamp,
-               d.timestamp_regressions, d.awaiting_detection, d.unsupported_sensor,
-               d.missing_packets, d.frames, d.incomplete_frames, d.overlong_frames,
-               d.points_refused, d.timeline_resyncs, d.reordered_packets, d.unknown_product,
-               d.bad_position_packet);
+  std::string decode = "lidarwxd: decode:";  // one write, so the line is never interleaved
+#define LIDARWXD_PRINT_COUNTER(name) decode += " " #name "=" + std::to_string(d.name);
+#define LIDARWXD_PRINT_CHECK(name, text) LIDARWXD_PRINT_COUNTER(name)
+  LIDARWX_DECODE_COUNTERS(LIDARWXD_PRINT_COUNTER, LIDARWXD_PRINT_CHECK)
+#undef LIDARWXD_PRINT_CHECK
+#undef LIDARWXD_PRINT_COUNTER
+  std::fprintf(stderr, "%s\n", decode.c_str());
   const TaskCounters& t = task.counters();
   std::fprintf(stderr,
                "lidarwxd: task: steps=%u datagrams=%u frames=%u frames_classified=%u "

@@ -9,6 +9,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "lidarwx/decode_counter_list.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -52,14 +54,15 @@ typedef struct lidarwx_frame {
   double features[LIDARWX_FEATURE_COUNT];  /* order and units: docs/features.md */
 } lidarwx_frame_t;
 
-/* Data-fault counters (see lidarwx::DecodeCounters): monotonic, saturating. */
+/* Data-fault counters: one uint32 per entry of decode_counter_list.h, in its order and
+ * with its names (monotonic, saturating). */
+#define LIDARWX_C_COUNTER_FIELD(name) uint32_t name;
+#define LIDARWX_C_CHECK_FIELD(name, text) uint32_t name;
 typedef struct lidarwx_counters {
-  uint32_t datagrams, data_packets, position_packets, wrong_size, bad_block_flag,
-      bad_azimuth, unknown_return_mode, return_mode_mismatch, non_monotonic_azimuth,
-      dual_pair_mismatch, bad_timestamp, timestamp_regressions, awaiting_detection,
-      unsupported_sensor, missing_packets, frames, incomplete_frames, overlong_frames,
-      points_refused, timeline_resyncs, reordered_packets, unknown_product, bad_position_packet;
+  LIDARWX_DECODE_COUNTERS(LIDARWX_C_COUNTER_FIELD, LIDARWX_C_CHECK_FIELD)
 } lidarwx_counters_t;
+#undef LIDARWX_C_CHECK_FIELD
+#undef LIDARWX_C_COUNTER_FIELD
 
 /* Constructs the pipeline with the default configuration. May be called again to reset. */
 int lidarwx_sensor_init(lidarwx_sensor_t* sensor);
