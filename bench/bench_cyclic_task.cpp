@@ -103,12 +103,12 @@ int main(int argc, char** argv) {
   CountingSink sink;
   static CyclicTask task;
   CyclicTaskConfig config;
-  config.pipeline.roi = models::kVlp16DualIdentity.roi;
+  config.pipeline.roi = models::kVlp16Dual.identity.roi;
   config.max_datagrams_per_step = 112;  // as lidarwxd with --step-ms 10
   config.send_status_at_frame_end = frame_sync;
   // Woken by every packet (frame_sync) or by a 10 ms timer.
   const MonotonicUs step_period = frame_sync ? period_ns / 1000 : 10000;
-  if (task.configure(config, &models::kVlp16Dual, models::kVlp16DualIdentity) != Status::ok) {
+  if (task.configure(config, &models::kVlp16Dual) != Status::ok) {
     std::fprintf(stderr, "bench: configure failed\n");
     return 1;
   }

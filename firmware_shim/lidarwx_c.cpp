@@ -7,6 +7,7 @@
 #include <new>  // device-code-ok: placement new and std::launder only, never the heap
 #include <type_traits>
 
+#include "c_shim_internal.hpp"
 #include "lidarwx/sensor_pipeline.hpp"
 
 namespace {
@@ -31,13 +32,11 @@ static_assert(LIDARWX_OK == static_cast<int>(lidarwx::Status::ok) &&
 static_assert(LIDARWX_NO_HOST_TIME == lidarwx::kNoHostTime, "no-host-time sentinel mismatch");
 static_assert(LIDARWX_MAX_REORDER_DEPTH == lidarwx::kMaxReorderDepth, "reorder depth mismatch");
 
-// Via void*: a char* -> T* cast would trip -Wcast-align on strict-alignment targets.
 SensorPipeline* pipeline(lidarwx_sensor_t* s) {
-  return std::launder(static_cast<SensorPipeline*>(static_cast<void*>(s->storage.bytes)));
+  return lidarwx::c_shim::object_in<SensorPipeline>(s->storage.bytes);
 }
 const SensorPipeline* pipeline(const lidarwx_sensor_t* s) {
-  return std::launder(
-      static_cast<const SensorPipeline*>(static_cast<const void*>(s->storage.bytes)));
+  return lidarwx::c_shim::object_in<SensorPipeline>(s->storage.bytes);
 }
 
 bool ready(const lidarwx_sensor_t* s) { return s != nullptr && s->magic == kMagic; }
@@ -117,13 +116,7 @@ int lidarwx_sensor_counters(const lidarwx_sensor_t* sensor, lidarwx_counters_t* 
   if (!ready(sensor) || out == nullptr) {
     return LIDARWX_INVALID_ARGUMENT;
   }
-  const lidarwx::DecodeCounters& c = pipeline(sensor)->counters();
-  // Field by field, both structs generated from one list: the C layout stays C's own.
-#define LIDARWX_COPY_COUNTER(name) out->name = c.name;
-#define LIDARWX_COPY_CHECK(name, text) out->name = c.name;
-  LIDARWX_DECODE_COUNTERS(LIDARWX_COPY_COUNTER, LIDARWX_COPY_CHECK)
-#undef LIDARWX_COPY_CHECK
-#undef LIDARWX_COPY_COUNTER
+  lidarwx::c_shim::copy_counters(pipeline(sensor)->counters(), out);
   return LIDARWX_OK;
 }
 

@@ -1,23 +1,27 @@
-// Bare-metal Cortex-M7 example: what a firmware task does with the C API. Linked with
-// --gc-sections, so `arm-none-eabi-size` on the image is the real footprint of one sensor.
-// A real firmware would take datagrams from its Ethernet driver instead of synthesising.
+// Bare-metal Cortex-M7 example: what a firmware task does with the C task API, with the
+// shipped strongest-return model. Linked with --gc-sections, so `arm-none-eabi-size` on the
+// image is the real footprint of the product's job: decoder, ROI features, fixed-point
+// model with its novelty check, status tracker, E2E CAN encoding and the cyclic task.
+// A real firmware takes datagrams from its Ethernet driver and its time from a timer, and
+// hands the frames to its CAN driver, instead of synthesising and sinking them here.
 #include <cstddef>
 #include <cstdint>
 
-#include "lidarwx/lidarwx_c.h"
+#include "lidarwx/lidarwx_task.h"
 #include "lidarwx/vlp16_packet.hpp"
 
 namespace vlp16 = lidarwx::vlp16;
 
-// Volatile sinks: the results must look used, or the optimiser drops the whole pipeline.
-volatile std::uint32_t g_frames = 0;
-volatile std::uint32_t g_coverage_cdeg = 0;
-volatile std::uint64_t g_valid_mask = 0;
-volatile double g_features[LIDARWX_FEATURE_COUNT];
+// Volatile sinks: the results must look used, or the optimiser drops the whole task.
+volatile std::uint32_t g_can_frames = 0;
+volatile std::uint32_t g_last_can_id = 0;
+volatile std::uint8_t g_last_can_data[8];
+volatile std::uint8_t g_state = 0;
+volatile std::uint8_t g_weather = 0;
 
 namespace {
 
-lidarwx_sensor_t g_sensor;  // in .bss: 9 KiB, the library's whole working memory
+lidarwx_task_t g_task;  // in .bss: the library's whole working memory
 std::uint8_t g_packet[vlp16::kDataPacketSize];
 
 // A plausible strongest-return VLP-16 packet at 600 rpm: 12 blocks ~40 cdeg apart,
@@ -38,31 +42,40 @@ void synthesise(std::uint16_t azimuth_cdeg, std::uint32_t timestamp_us) {
   g_packet[vlp16::kProductOffset] = static_cast<std::uint8_t>(vlp16::ProductId::vlp16);
 }
 
+// The CAN driver's transmit call: here, a volatile sink.
+int can_send(void* /*context*/, const lidarwx_can_frame_t* frame) {
+  g_can_frames = g_can_frames + 1U;
+  g_last_can_id = frame->id;
+  for (std::size_t i = 0; i < 8U; ++i) {
+    g_last_can_data[i] = frame->data[i];
+  }
+  return LIDARWX_CAN_QUEUED;
+}
+
 }  // namespace
 
 int main() {
-  if (lidarwx_sensor_init(&g_sensor) != LIDARWX_OK) {
+  if (lidarwx_task_init(&g_task, nullptr, lidarwx_model_vlp16_strongest()) != LIDARWX_OK) {
     for (;;) {
     }
   }
   std::uint32_t azimuth_cdeg = 0;
   std::uint32_t timestamp_us = 0;
+  std::int64_t now_us = 0;
   for (;;) {
-    synthesise(static_cast<std::uint16_t>(azimuth_cdeg), timestamp_us);
-    const unsigned done =
-        lidarwx_sensor_feed(&g_sensor, g_packet, sizeof g_packet, LIDARWX_NO_HOST_TIME);
-    for (unsigned i = 0; i < done; ++i) {
-      lidarwx_frame_t frame;
-      if (lidarwx_sensor_frame(&g_sensor, i, &frame) == LIDARWX_OK) {
-        g_frames = g_frames + 1U;
-        g_coverage_cdeg = frame.coverage_cdeg;
-        g_valid_mask = frame.valid_mask;
-        for (std::size_t f = 0; f < LIDARWX_FEATURE_COUNT; ++f) {
-          g_features[f] = frame.features[f];
-        }
-      }
+    // One 10 ms cycle: the ~7.5 datagrams a VLP-16 sends in it, then the step.
+    for (int k = 0; k < 8; ++k) {
+      synthesise(static_cast<std::uint16_t>(azimuth_cdeg), timestamp_us);
+      (void)lidarwx_task_feed(&g_task, g_packet, sizeof g_packet, now_us);
+      azimuth_cdeg = (azimuth_cdeg + 12U * 40U) % 36000U;
+      timestamp_us = (timestamp_us + 1327U) % vlp16::kMicrosecondsPerHour;  // 12 x 110.6 us
+      now_us += 1327;
     }
-    azimuth_cdeg = (azimuth_cdeg + 12U * 40U) % 36000U;
-    timestamp_us = (timestamp_us + 1327U) % vlp16::kMicrosecondsPerHour;  // 12 x 110.6 us
+    (void)lidarwx_task_step(&g_task, now_us, nullptr, nullptr, can_send, nullptr, nullptr);
+    lidarwx_weather_status_t status;
+    if (lidarwx_task_status(&g_task, &status) == LIDARWX_OK) {
+      g_state = status.state;
+      g_weather = status.weather;
+    }
   }
 }

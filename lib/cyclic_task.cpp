@@ -18,10 +18,9 @@ vlp16::ReturnMode forced_mode(vlp16::ReturnModeSetting setting, bool* forced) {
 }
 
 // What can be decided before any packet: the tables and the configured pipeline.
-ModelCheck check_model_against_config(const LinearWeatherModel& model,
-                                      const ModelIdentity& identity,
-                                      const PipelineConfig& pipeline) {
-  if (!tables_in_range(model)) {
+ModelCheck check_model_against_config(const ModelImage& model, const PipelineConfig& pipeline) {
+  const ModelIdentity& identity = model.identity;
+  if (!tables_in_range(model.tables)) {
     return ModelCheck::out_of_range;
   }
   if (identity.feature_version != kFeatureDefinitionVersion) {
@@ -69,20 +68,17 @@ Status validate(const CyclicTaskConfig& config) {
 }
 
 Status CyclicTask::configure(const CyclicTaskConfig& config) {
-  return configure(config, nullptr, ModelIdentity{});
+  return configure(config, nullptr);
 }
 
-Status CyclicTask::configure(const CyclicTaskConfig& config, const LinearWeatherModel* model,
-                             const ModelIdentity& identity) {
+Status CyclicTask::configure(const CyclicTaskConfig& config, const ModelImage* model) {
   if (validate(config) != Status::ok) {
     return Status::invalid_argument;
   }
   config_ = config;
   model_ = model;
-  identity_ = identity;
-  configured_model_check_ = model != nullptr
-                                ? check_model_against_config(*model, identity, config.pipeline)
-                                : ModelCheck::ok;
+  configured_model_check_ =
+      model != nullptr ? check_model_against_config(*model, config.pipeline) : ModelCheck::ok;
   model_check_ = configured_model_check_;
   if (pipeline_.configure(config.pipeline) != Status::ok ||
       tracker_.configure(config.tracker) != Status::ok) {
@@ -91,7 +87,7 @@ Status CyclicTask::configure(const CyclicTaskConfig& config, const LinearWeather
   }
   tracker_.set_fault(false);
   const bool usable = model != nullptr && configured_model_check_ == ModelCheck::ok;
-  tracker_.set_model(usable, usable ? model->regression_heads : std::uint8_t{0});
+  tracker_.set_model(usable, usable ? model->tables.regression_heads : std::uint8_t{0});
   encoder_.reset();
   schedule_started_ = false;
   last_status_encoded_ = 0;
@@ -116,14 +112,14 @@ bool CyclicTask::model_usable_for(const FrameInfo& info) {
     return false;
   }
   ModelCheck check = ModelCheck::ok;
-  if (info.sensor != identity_.sensor) {
+  if (info.sensor != model_->identity.sensor) {
     check = ModelCheck::sensor_mismatch;
-  } else if (info.return_mode != identity_.return_mode) {
+  } else if (info.return_mode != model_->identity.return_mode) {
     check = ModelCheck::return_mode_mismatch;
   }
   model_check_ = check;
   const bool usable = check == ModelCheck::ok;
-  tracker_.set_model(usable, usable ? model_->regression_heads : std::uint8_t{0});
+  tracker_.set_model(usable, usable ? model_->tables.regression_heads : std::uint8_t{0});
   if (!usable) {
     count_up(counters_.model_mismatch_frames);
   }
@@ -132,20 +128,20 @@ bool CyclicTask::model_usable_for(const FrameInfo& info) {
 
 void CyclicTask::handle_frame(const FrameResult& frame, StepReport& report) {
   count_up(counters_.frames);
-  report.frames_completed = static_cast<std::uint16_t>(report.frames_completed + 1U);
+  count_up(report.frames_completed);
   const std::uint64_t samples = frame.moments.samples();
   last_roi_points_ = saturate<std::uint32_t>(samples);
   WeatherDecision decision{};
   bool classified = false;
   if (model_usable_for(frame.info)) {
     QuantizedFeatures quantized{};
-    if (quantize_features(frame.features, *model_, &quantized, nullptr) == Status::ok) {
-      decision = classify(quantized, *model_);
+    if (quantize_features(frame.features, model_->tables, &quantized, nullptr) == Status::ok) {
+      decision = classify(quantized, model_->tables);
       classified = true;
       last_saturated_features_ = decision.saturated_features;
       last_novelty_ = decision.novelty;
       count_up(counters_.frames_classified);
-      report.frames_classified = static_cast<std::uint16_t>(report.frames_classified + 1U);
+      count_up(report.frames_classified);
     }
   }
   tracker_.note_frame(frame.info, classified ? &decision : nullptr);
@@ -206,17 +202,17 @@ void CyclicTask::send_pending(CanSink& sink, StepReport& report) {
       case CanSendResult::queued:
         pending = false;
         count_up(sent_counter);
-        report.frames_sent = static_cast<std::uint8_t>(report.frames_sent + 1U);
+        count_up(report.frames_sent);
         break;
       case CanSendResult::busy:
         queue_full = true;
         count_up(counters_.send_busy);
-        report.send_busy = static_cast<std::uint8_t>(report.send_busy + 1U);
+        count_up(report.send_busy);
         break;
       case CanSendResult::failed:
         pending = false;
         count_up(counters_.send_failed);
-        report.send_failed = static_cast<std::uint8_t>(report.send_failed + 1U);
+        count_up(report.send_failed);
         break;
     }
   };
@@ -225,13 +221,35 @@ void CyclicTask::send_pending(CanSink& sink, StepReport& report) {
   send(pending_diagnostics_, diagnostics_pending_, counters_.diagnostics_frames_sent);
 }
 
+void CyclicTask::process(const std::uint8_t* data, std::size_t size, MonotonicUs received_us,
+                         StepReport& report) {
+  count_up(report.datagrams);
+  count_up(counters_.datagrams);
+  const DatagramOutcome outcome =
+      pipeline_.process_datagram(data, size, received_us + config_.host_time_offset_us);
+  if (outcome.arrived) {  // also while held for reordering or confirming a fresh timeline
+    tracker_.note_packet(received_us);
+  }
+  for (std::uint8_t k = 0; k < outcome.frames_completed; ++k) {
+    handle_frame(pipeline_.completed_frame(k), report);
+  }
+}
+
+void CyclicTask::ingest(const std::uint8_t* data, std::size_t size, MonotonicUs received_us) {
+  if (configured_) {
+    process(data, size, received_us, ingested_);
+  }
+}
+
 StepReport CyclicTask::step(MonotonicUs now, PacketSource& source, CanSink& sink) {
-  StepReport report{};
+  StepReport report = ingested_;
+  ingested_ = StepReport{};
   if (!configured_) {
     return report;
   }
   count_up(counters_.steps);
-  for (std::uint16_t n = 0; n < config_.max_datagrams_per_step; ++n) {
+  std::uint16_t polled = 0;
+  for (; polled < config_.max_datagrams_per_step; ++polled) {
     std::size_t size = 0;
     MonotonicUs received_us = now;
     if (!source.poll(datagram_.data(), datagram_.size(), &size, &received_us)) {
@@ -240,16 +258,7 @@ StepReport CyclicTask::step(MonotonicUs now, PacketSource& source, CanSink& sink
     if (size > datagram_.size()) {
       size = 0;  // a source breaking its contract: counted by the pipeline as wrong size
     }
-    report.datagrams = static_cast<std::uint16_t>(report.datagrams + 1U);
-    count_up(counters_.datagrams);
-    const DatagramOutcome outcome = pipeline_.process_datagram(
-        datagram_.data(), size, received_us + config_.host_time_offset_us);
-    if (outcome.arrived) {  // also while held for reordering or confirming a fresh timeline
-      tracker_.note_packet(received_us);
-    }
-    for (std::uint8_t k = 0; k < outcome.frames_completed; ++k) {
-      handle_frame(pipeline_.completed_frame(k), report);
-    }
+    process(datagram_.data(), size, received_us, report);
   }
   // Bounded: each call decodes at least one held packet or returns 0.
   const std::int64_t received_before =
@@ -263,7 +272,7 @@ StepReport CyclicTask::step(MonotonicUs now, PacketSource& source, CanSink& sink
       handle_frame(pipeline_.completed_frame(i), report);
     }
   }
-  if (report.datagrams == config_.max_datagrams_per_step) {
+  if (polled == config_.max_datagrams_per_step) {
     report.datagram_budget_exhausted = true;
     count_up(counters_.datagram_budget_exhausted);
   }

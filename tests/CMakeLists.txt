@@ -83,7 +83,11 @@ lidarwx_test(lidarwx_can_tests
   test_e2e_profile1.cpp
   test_weather_status.cpp
   test_can_messages.cpp
-  test_cyclic_task.cpp)
+  test_cyclic_task.cpp
+  test_c_task_api.cpp)
+# The C task API's tests see the shim's model handle (firmware_shim/c_shim_internal.hpp).
+target_link_libraries(lidarwx_can_tests PRIVATE lidarwx_firmware_shim)
+target_include_directories(lidarwx_can_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware_shim)
 # Host platform I/O: UDP source, CAN sinks, cyclic executive (loopback sockets, no CAN).
 # Host only: under qemu-user these would test its syscall translation (recvmmsg control
 # messages, timerfd, signalfd) more than this code.

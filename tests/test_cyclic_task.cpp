@@ -28,8 +28,7 @@ struct Rig {
     return instance;
   }
   Status configure(const CyclicTaskConfig& c, bool with_model = true) {
-    return with_model ? task().configure(c, &model, test::one_feature_identity())
-                      : task().configure(c);
+    return with_model ? task().configure(c, &model) : task().configure(c);
   }
   // Steps every kStep (plus jitter(k)) until `until`.
   void run_until(MonotonicUs until, MonotonicUs (*jitter)(int) = nullptr) {
@@ -56,7 +55,7 @@ struct Rig {
   }
 
   CyclicTaskConfig config{};
-  LinearWeatherModel model = test::one_feature_model();
+  ModelImage model = test::one_feature_model();
   SimulatedSensor sensor;
   RecordingSink sink;
   MonotonicUs now = kStart;
@@ -359,18 +358,16 @@ TEST(CyclicTask, MissingOrUnfitModelIsReportedAsModelMismatch) {
   }
   {
     Rig rig;  // trained for another ROI
-    ModelIdentity id = test::one_feature_identity();
-    id.roi.x_max_mm = 15000;
-    ASSERT_EQ(rig.task().configure(rig.config, &rig.model, id), Status::ok);
+    rig.model.identity.roi.x_max_mm = 15000;
+    ASSERT_EQ(rig.configure(rig.config), Status::ok);
     EXPECT_EQ(rig.task().model_check(), ModelCheck::roi_mismatch);
     rig.run_until(kStart + 500000);
     EXPECT_EQ(rig.task().status().state, SystemState::model_mismatch);
   }
   {
     Rig rig;  // trained for dual returns, the sensor sends strongest: found at run time
-    ModelIdentity id = test::one_feature_identity();
-    id.return_mode = vlp16::ReturnMode::dual;
-    ASSERT_EQ(rig.task().configure(rig.config, &rig.model, id), Status::ok);
+    rig.model.identity.return_mode = vlp16::ReturnMode::dual;
+    ASSERT_EQ(rig.configure(rig.config), Status::ok);
     EXPECT_EQ(rig.task().model_check(), ModelCheck::ok);
     rig.run_until(kStart + 500000);
     EXPECT_EQ(rig.task().status().state, SystemState::model_mismatch);
@@ -409,7 +406,7 @@ TEST(CyclicTask, DeadlineMissesAndFaultReachTheBus) {
 TEST(CyclicTask, SceneOutsideTheTrainedRangeIsNotAssessableOnTheBus) {
   Rig rig;
   const auto f = static_cast<std::size_t>(Feature::mean_r_echo1);
-  NoveltyModel& n = rig.model.novelty;
+  NoveltyModel& n = rig.model.tables.novelty;
   n.distance_threshold_q16 = 1000 << 16;  // the range check decides here
   n.z_min_q16.fill(-kZLimitQ16);
   n.z_max_q16.fill(kZLimitQ16);

@@ -166,8 +166,8 @@ TEST(NoAllocation, CyclicTaskStepInSteadyState) {
   test::VectorSource source(&packets, &times);
   test::CountingSink sink;
   static CyclicTask task;
-  const LinearWeatherModel model = test::one_feature_model();
-  ASSERT_EQ(task.configure(CyclicTaskConfig{}, &model, test::one_feature_identity()), Status::ok);
+  const ModelImage model = test::one_feature_model();
+  ASSERT_EQ(task.configure(CyclicTaskConfig{}, &model), Status::ok);
   std::size_t allocations = 0;
   {
     Armed armed;

@@ -467,8 +467,8 @@ TEST(TimelineInCyclicTask, ALoopedReplayStaysValidAndPage5ReportsResyncsAndReord
   static CyclicTask task;
   CyclicTaskConfig config;  // the device default: reorder window of kDeviceReorderDepth
   config.pipeline.sensor = SensorModel::vlp16;
-  const LinearWeatherModel model = test::one_feature_model();
-  ASSERT_EQ(task.configure(config, &model, test::one_feature_identity()), Status::ok);
+  const ModelImage model = test::one_feature_model();
+  ASSERT_EQ(task.configure(config, &model), Status::ok);
   std::vector<std::uint32_t> classified_at_pass_end;
   int timeout_steps = 0;
   int degraded_after_valid = 0;

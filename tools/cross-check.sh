@@ -35,8 +35,10 @@ cmake --build build/arm-m7 -j "$jobs"
 arm_out=build/arm-m7/firmware_shim
 echo
 echo "== Cortex-M7 footprint (bytes; flash = text + data, RAM = data + bss) =="
-echo "-- linked image, --gc-sections (startup and newlib-nano included):"
+echo "-- whole task with the shipped strongest model, linked, --gc-sections (startup and newlib-nano included):"
 arm-none-eabi-size "$arm_out/lidarwx_m7_image.elf"
+echo "-- sensor pipeline alone (lidarwx_c.h), linked, --gc-sections:"
+arm-none-eabi-size "$arm_out/lidarwx_m7_pipeline_image.elf"
 echo "-- static libraries, unlinked (every object, before --gc-sections):"
 arm-none-eabi-size --totals "$arm_out/liblidarwx_firmware_shim.a" build/arm-m7/liblidarwx.a
 echo

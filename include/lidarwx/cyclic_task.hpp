@@ -23,7 +23,7 @@
 //      alive counter skip one value).
 // Work per step: O(max_datagrams_per_step * 384) returns plus at most three sends.
 //
-// Model: the task keeps a pointer (the model lives in flash or in a static the caller
+// Model: the task keeps a pointer to a ModelImage (the model lives in flash or in a static the caller
 // owns and must outlive the task). No model, a model whose identity does not fit the
 // configuration, or frames from another sensor or return mode than the model's: the state
 // is MODEL_MISMATCH and frames are not classified.
@@ -86,9 +86,9 @@ struct CyclicTaskConfig {
 /// invalid_argument when any part is out of range.
 Status validate(const CyclicTaskConfig& config);
 
-/// What one step() did.
+/// What one step() did, with the ingest() calls since the previous step (counts saturate).
 struct StepReport {
-  std::uint16_t datagrams = 0;          ///< polled from the source
+  std::uint16_t datagrams = 0;          ///< polled from the source or ingested
   std::uint16_t frames_completed = 0;
   std::uint16_t frames_classified = 0;
   std::uint8_t frames_sent = 0;         ///< status, quantities and diagnostics frames queued
@@ -121,16 +121,22 @@ class CyclicTask {
   CyclicTask(const CyclicTask&) = delete;  // device-code-ok: deleted function
   CyclicTask& operator=(const CyclicTask&) = delete;  // device-code-ok: deleted function
 
-  /// Applies a configuration and a model (null: none) trained for `identity`, resets all
+  /// Applies a configuration and a model with its identity (null: none), resets all
   /// state, counters and the schedule. invalid_argument leaves the task as it was (an
   /// unconfigured task does nothing in step()). A model that does not fit is no error
   /// here: the task runs and reports MODEL_MISMATCH; model_check() says why.
-  Status configure(const CyclicTaskConfig& config, const LinearWeatherModel* model,
-                   const ModelIdentity& identity);
+  Status configure(const CyclicTaskConfig& config, const ModelImage* model);
   /// Without a model: MODEL_MISMATCH is reported.
   Status configure(const CyclicTaskConfig& config);
 
   StepReport step(MonotonicUs now, PacketSource& source, CanSink& sink);
+
+  /// Pushes one datagram received at received_us (the executive's monotonic clock), for
+  /// executives whose network driver hands datagrams over instead of being polled (the C
+  /// API's lidarwx_task_feed): the same work as one datagram polled in step(), frames it
+  /// completes classified at once. The next step() reports it and does the rest (time-outs,
+  /// schedule, sending). Ignored by an unconfigured task.
+  void ingest(const std::uint8_t* data, std::size_t size, MonotonicUs received_us);
 
   /// The executive tells the task it missed n deadlines (sent in the diagnostics).
   void note_deadline_miss(std::uint32_t n = 1);
@@ -153,6 +159,8 @@ class CyclicTask {
   const CyclicTaskConfig& config() const { return config_; }
 
  private:
+  void process(const std::uint8_t* data, std::size_t size, MonotonicUs received_us,
+               StepReport& report);
   void handle_frame(const FrameResult& frame, StepReport& report);
   void schedule(MonotonicUs now, bool frame_ended);
   void send_pending(CanSink& sink, StepReport& report);
@@ -160,8 +168,7 @@ class CyclicTask {
 
   CyclicTaskConfig config_{};
   bool configured_ = false;
-  const LinearWeatherModel* model_ = nullptr;
-  ModelIdentity identity_{};
+  const ModelImage* model_ = nullptr;
   ModelCheck configured_model_check_ = ModelCheck::ok;
   ModelCheck model_check_ = ModelCheck::ok;
 
@@ -169,6 +176,7 @@ class CyclicTask {
   StatusTracker tracker_{};
   CanMessageEncoder encoder_{};
   std::array<std::uint8_t, vlp16::kDataPacketSize> datagram_{};
+  StepReport ingested_{};  ///< what ingest() did since the last step()
 
   bool schedule_started_ = false;
   MonotonicUs next_status_due_ = 0;

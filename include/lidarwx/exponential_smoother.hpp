@@ -25,7 +25,7 @@ class ExponentialSmoother {
   }
   /// The first sample after reset() is taken as is.
   void add(std::int32_t sample, std::uint8_t shift) {
-    const std::int64_t x = std::int64_t{clamp(sample, 0, kMaxSample)} * 256;
+    const std::int64_t x = std::int64_t{clamp<std::int32_t>(sample, 0, kMaxSample)} * 256;
     if (!has_value_) {
       state_q8_ = x;
       has_value_ = true;

@@ -186,6 +186,15 @@ struct ModelIdentity {
   std::uint16_t feature_version = kFeatureDefinitionVersion;
 };
 
+/// A model with the identity it was trained for, paired once where the model is made (a
+/// generated model header, `lidarwx model-header`; or a model file read against its
+/// identity), so that no caller pairs tables with an identity by hand. Generated images
+/// are constexpr and live in flash.
+struct ModelImage {
+  ModelIdentity identity{};
+  LinearWeatherModel tables{};
+};
+
 /// 1: 16 features (652 bytes); 2: kFeatureCount features; 3: + the interval and novelty blocks.
 inline constexpr std::uint16_t kModelFormatVersion = 3;
 /// Header 12 + ROI 28 + scaling 16 per feature + 5 heads of (features + 1) int32 +

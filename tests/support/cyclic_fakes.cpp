@@ -56,8 +56,9 @@ CanSendResult RecordingSink::send(const CanFrame& frame) {
   return r;
 }
 
-LinearWeatherModel one_feature_model() {
-  LinearWeatherModel m{};
+ModelImage one_feature_model() {
+  ModelImage image{};
+  LinearWeatherModel& m = image.tables;
   for (FeatureScaling& s : m.scaling) {
     s.exponent = 0;
     s.shift = 16;
@@ -74,9 +75,7 @@ LinearWeatherModel one_feature_model() {
   m.calibration_q16 = {94548, 94548, 94548};  // log2(e): temperature 1
   m.regression_heads = kHeadLog2Mor;
   m.log2_mor.bias_q16 = static_cast<std::int32_t>(std::lround(std::log2(60.0) * 65536.0));
-  return m;
+  return image;
 }
-
-ModelIdentity one_feature_identity() { return ModelIdentity{}; }
 
 }  // namespace lidarwx::test

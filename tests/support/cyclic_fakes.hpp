@@ -88,8 +88,7 @@ class CountingSink final : public CanSink {
 };
 
 /// Clear when mean_r_echo1 > 10 m, fog below; fog MOR from a constant head (60 m).
-LinearWeatherModel one_feature_model();
-/// What one_feature_model() was "trained" for: VLP-16, strongest, default ROI and counting.
-ModelIdentity one_feature_identity();
+/// "Trained" for ModelIdentity{}: VLP-16, strongest, default ROI and counting.
+ModelImage one_feature_model();
 
 }  // namespace lidarwx::test

@@ -62,15 +62,16 @@ std::string model_header_text(const LinearWeatherModel& m, const ModelIdentity& 
   std::snprintf(crc_text, sizeof crc_text, "0x%08" PRIX32 "U", crc);
   o << "/// CRC-32 of the model file these tables come from.\n"
     << "inline constexpr std::uint32_t k" << name << "FileCrc = " << crc_text << ";\n\n"
-    << "inline constexpr ModelIdentity k" << name << "Identity = {\n"
-    << "    static_cast<SensorModel>(" << int(id.sensor) << "), static_cast<vlp16::ReturnMode>(0x"
+    << "/// The model and the identity it was trained for.\n"
+    << "inline constexpr ModelImage k" << name << " = {\n"
+    << "  {static_cast<SensorModel>(" << int(id.sensor) << "), static_cast<vlp16::ReturnMode>(0x"
     << std::hex << int(id.return_mode) << std::dec << "),\n"
-    << "    RoiBox{" << id.roi.x_min_mm << ", " << id.roi.x_max_mm << ", " << id.roi.y_min_mm
+    << "   RoiBox{" << id.roi.x_min_mm << ", " << id.roi.x_max_mm << ", " << id.roi.y_min_mm
     << ", " << id.roi.y_max_mm << ", " << id.roi.z_min_mm << ", " << id.roi.z_max_mm << ", "
     << id.roi.min_range_mm << "U},\n"
-    << "    static_cast<DualCounting>(" << int(id.dual_counting) << "), " << id.feature_version
-    << "};\n\n";
-  o << "inline constexpr LinearWeatherModel k" << name << " = {\n    {{\n";
+    << "   static_cast<DualCounting>(" << int(id.dual_counting) << "), " << id.feature_version
+    << "},\n";
+  o << "  {\n    {{\n";
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
     const FeatureScaling& s = m.scaling[f];
     o << "        {" << int(s.exponent) << ", " << int(s.shift) << ", " << s.mean_q << ", "
@@ -92,7 +93,7 @@ std::string model_header_text(const LinearWeatherModel& m, const ModelIdentity& 
     << m.intervals.rain_high_q16
     << "},  // intervals: log2(MOR) low, high; rain low, high (Q15.16)\n";
   novelty(o, m.novelty);
-  o << "};\n\n}  // namespace lidarwx::models\n";
+  o << "}};\n\n}  // namespace lidarwx::models\n";
   return o.str();
 }
 

@@ -8,11 +8,10 @@
 namespace lidarwx::cli {
 
 const LinearWeatherModel* default_model(const ModelIdentity& identity) {
-  if (same_identity(identity, models::kVlp16DualIdentity)) {
-    return &models::kVlp16Dual;
-  }
-  if (same_identity(identity, models::kVlp16StrongestIdentity)) {
-    return &models::kVlp16Strongest;
+  for (const ModelImage* image : {&models::kVlp16Dual, &models::kVlp16Strongest}) {
+    if (same_identity(identity, image->identity)) {
+      return &image->tables;
+    }
   }
   return nullptr;
 }

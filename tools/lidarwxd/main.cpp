@@ -251,14 +251,14 @@ int main(int argc, char** argv) {
 
   // The model: the shipped one for the return mode, or a file checked against its identity.
   const bool dual = cfg.return_mode == "dual";
-  const ModelIdentity identity =
-      dual ? models::kVlp16DualIdentity : models::kVlp16StrongestIdentity;
-  static LinearWeatherModel loaded{};
-  const LinearWeatherModel* model = dual ? &models::kVlp16Dual : &models::kVlp16Strongest;
+  const ModelImage* model = dual ? &models::kVlp16Dual : &models::kVlp16Strongest;
+  const ModelIdentity& identity = model->identity;
+  static ModelImage loaded{};
   if (!cfg.model_file.empty()) {
     // A model that cannot be read or does not fit is a run-time error (exit 1), as an
     // interface that cannot be opened; the option itself was well formed.
-    if (!host::load_model_file(cfg.model_file, identity, &loaded, &error)) {
+    loaded.identity = identity;  // the file is read against it
+    if (!host::load_model_file(cfg.model_file, loaded.identity, &loaded.tables, &error)) {
       std::fprintf(stderr, "lidarwxd: model.file: %s (for return mode %s)\n", error.c_str(),
                    cfg.return_mode.c_str());
       return 1;
@@ -271,7 +271,7 @@ int main(int argc, char** argv) {
   task_cfg.host_time_offset_us =
       host::clock_now_us(CLOCK_REALTIME) - host::clock_now_us(CLOCK_MONOTONIC);
   static CyclicTask task;
-  if (task.configure(task_cfg, model, identity) != Status::ok) {
+  if (task.configure(task_cfg, model) != Status::ok) {
     return config_error("command line", "task configuration rejected");
   }
 
