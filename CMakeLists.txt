@@ -13,6 +13,7 @@ option(LIDARWX_BUILD_TESTS "Build the unit tests" ON)
 option(LIDARWX_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(LIDARWX_BUILD_FUZZERS "Build the libFuzzer targets (clang; adds ASan and UBSan)" OFF)
 option(LIDARWX_SANITIZE "Build everything with AddressSanitizer and UBSan (preset asan)" OFF)
+option(LIDARWX_CLANG_TIDY "clang-tidy (.clang-tidy) on the device code as it compiles (host builds)" ON)
 option(LIDARWX_USE_SYSTEM_GTEST "Use an installed GoogleTest instead of /usr/src/googletest" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -59,6 +60,16 @@ add_library(lidarwx_device STATIC
   lib/weather_status.cpp
 )
 add_library(lidarwx::device ALIAS lidarwx_device)
+# LIDARWX_ASSERT (include/lidarwx/assert.hpp): internal invariants, checked in the builds
+# that test (dev, asan, fuzz presets), compiled out in Release and MinSizeRel.
+set(LIDARWX_ASSERTS "auto" CACHE STRING
+    "LIDARWX_ASSERT checks: ON, OFF, or auto (on in Debug and RelWithDebInfo builds)")
+if(LIDARWX_ASSERTS STREQUAL "auto")
+  target_compile_definitions(lidarwx_device PUBLIC
+    $<$<CONFIG:Debug,RelWithDebInfo>:LIDARWX_ENABLE_ASSERTS>)
+elseif(LIDARWX_ASSERTS)
+  target_compile_definitions(lidarwx_device PUBLIC LIDARWX_ENABLE_ASSERTS)
+endif()
 set_target_properties(lidarwx_device PROPERTIES OUTPUT_NAME lidarwx EXPORT_NAME device)
 target_include_directories(lidarwx_device PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -76,6 +87,17 @@ add_custom_target(lidarwx_check_device_code ALL
 add_dependencies(lidarwx_device lidarwx_check_device_code)
 
 add_subdirectory(firmware_shim)
+
+# clang-tidy on every device source as it compiles: a finding fails the build
+# (.clang-tidy: WarningsAsErrors). Host builds only: a cross build's flags are not clang's,
+# and the sanitized and fuzz builds compile the same sources again. LIDARWX_CLANG_TIDY=OFF
+# (presets release, asan, fuzz, cross) for faster rebuilds.
+if(LIDARWX_CLANG_TIDY AND NOT CMAKE_CROSSCOMPILING AND NOT LIDARWX_SANITIZE
+   AND NOT LIDARWX_BUILD_FUZZERS)
+  find_program(LIDARWX_CLANG_TIDY_EXE NAMES clang-tidy clang-tidy-14 REQUIRED)
+  set_target_properties(lidarwx_device lidarwx_firmware_shim PROPERTIES CXX_CLANG_TIDY
+    "${LIDARWX_CLANG_TIDY_EXE};--quiet;--extra-arg=-Wno-unknown-warning-option")
+endif()
 
 if(NOT LIDARWX_DEVICE_ONLY)
   add_subdirectory(platform/linux)

@@ -27,7 +27,8 @@ target_compile_definitions(lidarwx_bench_cases PRIVATE
 lidarwx_host_flags(lidarwx_bench_cases)
 
 add_executable(lidarwx_bench_pipeline bench_pipeline.cpp)
-target_link_libraries(lidarwx_bench_pipeline PRIVATE lidarwx_bench_cases benchmark::benchmark)
+target_link_libraries(lidarwx_bench_pipeline PRIVATE lidarwx_bench_cases lidarwx_firmware_shim
+                      benchmark::benchmark)
 lidarwx_host_flags(lidarwx_bench_pipeline)
 
 # Uses valgrind/callgrind.h client requests when the header is installed (Debian: valgrind).

@@ -26,6 +26,8 @@
 #include <unistd.h>
 
 #include "bench_cases.hpp"
+#include "lidarwx/cyclic_task.hpp"
+#include "lidarwx/lidarwx_task.h"
 #include "lidarwx/sensor_pipeline.hpp"
 
 namespace {
@@ -179,8 +181,13 @@ double counter(const benchmark::BenchmarkReporter::Run& run, const char* name) {
 
 void print_sizes() {
   std::printf("\nPer-sensor state (no point buffer): sizeof(lidarwx::SensorPipeline) = %zu bytes "
-              "(goal <= 16384)\n",
-              sizeof(lidarwx::SensorPipeline));
+              "(goal <= %zu; C storage lidarwx_sensor_t %zu)\n",
+              sizeof(lidarwx::SensorPipeline), lidarwx::kSensorPipelineBudgetBytes,
+              sizeof(lidarwx_sensor_t));
+  std::printf("Whole task: sizeof(lidarwx::CyclicTask) = %zu bytes (goal <= %zu; C storage "
+              "lidarwx_task_t %zu); model image %zu bytes of flash\n",
+              sizeof(lidarwx::CyclicTask), lidarwx::kCyclicTaskBudgetBytes, sizeof(lidarwx_task_t),
+              sizeof(lidarwx::ModelImage));
   std::printf("  parts: PipelineConfig %zu, RoiPrefilter %zu, RoiAccumulator %zu, "
               "SensorDetector %zu,\n         DecodeCounters %zu, FrameInfo %zu, "
               "2 x FrameResult %zu (RoiMoments %zu + FeatureVector %zu + FrameInfo)\n",

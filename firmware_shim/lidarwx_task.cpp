@@ -20,6 +20,8 @@ constexpr std::uint32_t kMagic = 0x4C575854U;  // "LWXT"
 
 static_assert(sizeof(CyclicTask) <= LIDARWX_TASK_STORAGE_SIZE,
               "raise LIDARWX_TASK_STORAGE_SIZE in lidarwx_task.h (C firmware must rebuild)");
+static_assert(lidarwx::kCyclicTaskBudgetBytes <= LIDARWX_TASK_STORAGE_SIZE,
+              "the C storage must hold any task within its memory goal");
 static_assert(alignof(CyclicTask) <= alignof(decltype(lidarwx_task_t::storage)),
               "lidarwx_task_t storage is under-aligned for CyclicTask");
 // There is no destroy function: re-init or just dropping the storage must be harmless.

@@ -19,7 +19,7 @@ volatile double g_features[LIDARWX_FEATURE_COUNT];
 
 namespace {
 
-lidarwx_sensor_t g_sensor;  // in .bss: 9 KiB, the library's whole working memory
+lidarwx_sensor_t g_sensor;  // in .bss: the library's whole working memory
 std::uint8_t g_packet[vlp16::kDataPacketSize];
 
 // A plausible strongest-return VLP-16 packet at 600 rpm: 12 blocks ~40 cdeg apart,

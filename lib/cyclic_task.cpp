@@ -1,5 +1,6 @@
 #include "lidarwx/cyclic_task.hpp"
 
+#include "lidarwx/assert.hpp"
 #include "lidarwx/fixed_point.hpp"
 
 namespace lidarwx {
@@ -82,7 +83,8 @@ Status CyclicTask::configure(const CyclicTaskConfig& config, const ModelImage* m
   model_check_ = configured_model_check_;
   if (pipeline_.configure(config.pipeline) != Status::ok ||
       tracker_.configure(config.tracker) != Status::ok) {
-    configured_ = false;  // unreachable: both validated above
+    LIDARWX_ASSERT(false);  // unreachable: both validated above
+    configured_ = false;
     return Status::invalid_argument;
   }
   tracker_.set_fault(false);
@@ -309,5 +311,8 @@ DiagnosticCounters CyclicTask::diagnostics() const {
   c.last_novelty_feature = last_novelty_.feature;
   return c;
 }
+
+static_assert(sizeof(CyclicTask) <= kCyclicTaskBudgetBytes,
+              "CyclicTask outgrew its memory goal (docs/performance.md)");
 
 }  // namespace lidarwx

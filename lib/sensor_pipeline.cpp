@@ -1,5 +1,6 @@
 #include "lidarwx/sensor_pipeline.hpp"
 
+#include "lidarwx/assert.hpp"
 #include "lidarwx/fixed_point.hpp"
 
 namespace lidarwx {
@@ -530,8 +531,10 @@ void SensorPipeline::start_frame(bool begun_at_cut) {
 
 void SensorPipeline::finish_frame(bool ended_at_cut) {
   frame_open_ = false;
+  // A datagram closes at most one forced and one cut frame.
+  LIDARWX_ASSERT(completed_count_ < completed_.size());
   if (completed_count_ >= completed_.size()) {
-    return;  // unreachable: a datagram closes at most one forced and one cut frame
+    return;
   }
   FrameResult& out = completed_[completed_count_];
   completed_count_ = static_cast<std::uint8_t>(completed_count_ + 1U);
@@ -586,5 +589,8 @@ std::uint8_t SensorPipeline::flush() {
   }
   return completed_count_;
 }
+
+static_assert(sizeof(SensorPipeline) <= kSensorPipelineBudgetBytes,
+              "SensorPipeline outgrew its memory goal (docs/performance.md)");
 
 }  // namespace lidarwx

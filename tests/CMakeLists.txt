@@ -173,17 +173,18 @@ add_test(NAME device_code_check_on_the_real_tree
           ${PROJECT_SOURCE_DIR})
 
 # Static analysis of the device code with the build's own flags (compile_commands.json):
-# clang-tidy (.clang-tidy: bugprone, cert, performance) and cppcheck; any finding fails.
-# The fixture holds one finding for each tool: the runner must report it (the message comes
-# only with a failing exit). Host builds only (a cross build's flags are not the host
-# compiler's), and not again in sanitized builds.
+# cppcheck here; clang-tidy (.clang-tidy: bugprone, cert, performance) runs in the build
+# itself (LIDARWX_CLANG_TIDY, top-level CMakeLists.txt). Any finding fails. The fixture holds
+# one finding for each tool: the runner must report it, so the checks are proven to catch
+# (the message comes only with a failing exit). Host builds only (a cross build's flags are
+# not the host compiler's), and not again in sanitized builds.
 if(NOT CMAKE_CROSSCOMPILING AND NOT LIDARWX_SANITIZE)
   set(static_analysis ${PROJECT_SOURCE_DIR}/cmake/run_static_analysis.py)
+  add_test(NAME static_cppcheck
+    COMMAND ${Python3_EXECUTABLE} ${static_analysis} cppcheck ${PROJECT_BINARY_DIR}
+            ${PROJECT_SOURCE_DIR})
   foreach(tool clang-tidy cppcheck)
     string(REPLACE "-" "_" id ${tool})
-    add_test(NAME static_${id}
-      COMMAND ${Python3_EXECUTABLE} ${static_analysis} ${tool} ${PROJECT_BINARY_DIR}
-              ${PROJECT_SOURCE_DIR})
     add_test(NAME static_${id}_reports_findings
       COMMAND ${Python3_EXECUTABLE} ${static_analysis} ${tool} ${PROJECT_BINARY_DIR}
               ${PROJECT_SOURCE_DIR}
@@ -191,7 +192,6 @@ if(NOT CMAKE_CROSSCOMPILING AND NOT LIDARWX_SANITIZE)
     set_tests_properties(static_${id}_reports_findings PROPERTIES
       PASS_REGULAR_EXPRESSION "${tool}: 1 finding")
   endforeach()
-  set_tests_properties(static_clang_tidy PROPERTIES TIMEOUT 900)
 endif()
 
 if(NOT CMAKE_CROSSCOMPILING)

@@ -24,7 +24,7 @@ constexpr MonotonicUs kStep = 10000;     // 10 ms executive period
 struct Rig {
   Rig() : sensor(kStart) {}
   CyclicTask& task() {
-    static CyclicTask instance;  // 10 KB (8.3 KB the pipeline): static, as on the target
+    static CyclicTask instance;  // kCyclicTaskBudgetBytes at most: static, as on the target
     return instance;
   }
   Status configure(const CyclicTaskConfig& c, bool with_model = true) {

@@ -216,3 +216,24 @@ TEST(FrameAssembly, FrameTimesComeFromPacketStampsAndHostTime) {
 
 }  // namespace
 }  // namespace lidarwx
+
+namespace lidarwx {
+namespace {
+
+// LIDARWX_ASSERT guards completed_frame(i): in the builds that test, an index beyond the
+// frames the last call completed stops the program; without asserts it reads a valid slot.
+TEST(FrameAssemblyDeathTest, CompletedFrameBeyondTheCountIsAnAssertion) {
+  static SensorPipeline pipeline;
+  ASSERT_EQ(pipeline.configure(PipelineConfig{}), Status::ok);
+#if defined(LIDARWX_ENABLE_ASSERTS)
+  EXPECT_DEATH((void)pipeline.completed_frame(0), "");
+  EXPECT_DEATH((void)pipeline.completed_frame(7), "");
+#else
+  EXPECT_EQ(&pipeline.completed_frame(7), &pipeline.completed_frame(1));
+  GTEST_SKIP() << "asserts are compiled out in this build (LIDARWX_ASSERTS, CMAKE_BUILD_TYPE "
+                  "Release or MinSizeRel); the death checks run in the dev and asan builds";
+#endif
+}
+
+}  // namespace
+}  // namespace lidarwx

@@ -14,7 +14,7 @@ base+=(qemu-system-x86 busybox-static cpio)
 # The fault-injection tests (tests/faults/): tcpreplay into lidarwxd over a veth pair
 # between two network namespaces (ip netns, iproute2).
 base+=(tcpreplay iproute2)
-# Static analysis of the device code (ctest static_clang_tidy, static_cppcheck).
+# Static analysis of the device code (clang-tidy in the dev build, ctest static_cppcheck).
 base+=(clang-tidy cppcheck)
 cross=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
        g++-aarch64-linux-gnu qemu-user libpcap-dev:arm64)

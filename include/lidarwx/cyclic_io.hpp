@@ -28,7 +28,7 @@ class PacketSource {
 };
 
 /// Result of handing one frame to a CAN controller.
-enum class CanSendResult : std::uint8_t {
+enum class [[nodiscard]] CanSendResult : std::uint8_t {
   queued = 0,   ///< accepted by the controller or driver queue
   busy,         ///< transmit buffer full (ENOBUFS, EAGAIN, no mailbox): retry in a later cycle
   failed,       ///< the frame is lost (bus-off, interface down): counted, not retried

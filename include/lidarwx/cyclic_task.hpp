@@ -115,6 +115,12 @@ struct TaskCounters {
   std::uint32_t model_mismatch_frames = 0;  ///< frames of another sensor or return mode
 };
 
+/// Memory goal for the whole task, sizeof(CyclicTask): the pipeline plus the status
+/// tracker, the CAN encoder, one datagram buffer and three pending frames; the model is
+/// not in it (a pointer to flash). Checked at compile time in cyclic_task.cpp;
+/// lidarwx_bench_pipeline prints the size.
+inline constexpr std::size_t kCyclicTaskBudgetBytes = 12288;
+
 class CyclicTask {
  public:
   CyclicTask() = default;

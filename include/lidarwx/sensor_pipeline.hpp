@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lidarwx/assert.hpp"
 #include "lidarwx/decode_counter_list.h"
 #include "lidarwx/features.hpp"
 #include "lidarwx/isolated_returns.hpp"
@@ -109,7 +110,7 @@ struct FrameResult {
 };
 
 /// What one datagram did.
-struct DatagramOutcome {
+struct [[nodiscard]] DatagramOutcome {
   vlp16::PacketCheck check = vlp16::PacketCheck::ok;  ///< ok also for position packets
   /// A data packet the sensor sent now: on the timeline (decoded or held) or counted
   /// towards a new one. False for duplicates and for anything not a usable data packet.
@@ -122,6 +123,10 @@ struct DatagramOutcome {
   /// last completed one (equal to the number of points appended if none does).
   std::uint32_t first_point_of_next_frame = 0;
 };
+
+/// Memory goal for one sensor's whole state, sizeof(SensorPipeline) (no heap, no statics):
+/// checked at compile time in sensor_pipeline.cpp; lidarwx_bench_pipeline prints the size.
+inline constexpr std::size_t kSensorPipelineBudgetBytes = 16384;
 
 class SensorPipeline {
  public:
@@ -155,7 +160,11 @@ class SensorPipeline {
   std::uint8_t release_held(std::int64_t received_before_us);
 
   /// Frame i (0 or 1) completed by the last process_datagram(), release_held() or flush().
-  const FrameResult& completed_frame(std::uint8_t i) const { return completed_[i]; }
+  /// i < the count returned by the last call (asserted; out of range reads the last slot).
+  const FrameResult& completed_frame(std::uint8_t i) const {
+    LIDARWX_ASSERT(i < completed_count_);
+    return completed_[i < completed_.size() ? i : completed_.size() - 1U];
+  }
 
   /// Index of the frame that receives returns now (the next one to be emitted).
   std::uint32_t open_frame_index() const { return frame_open_ ? frame_.index : next_frame_index_; }

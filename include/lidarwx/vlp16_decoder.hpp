@@ -21,7 +21,7 @@ namespace lidarwx::vlp16 {
 /// Outcome of checking one datagram. Everything but `ok` is counted and the packet skipped.
 /// ok, or why a datagram is refused: the CHECK entries of decode_counter_list.h, in order
 /// (each is counted in the DecodeCounters field of the same name).
-enum class PacketCheck : std::uint8_t {
+enum class [[nodiscard]] PacketCheck : std::uint8_t {
   ok = 0,
 #define LIDARWX_IGNORE(name)
 #define LIDARWX_CHECK_ENUMERATOR(name, text) name,

@@ -211,7 +211,7 @@ inline constexpr std::size_t kModelCrcSize = 4;
 inline constexpr std::size_t kModelFileSize =
     kModelCoreSize + kModelIntervalBlockSize + kNoveltyBlockSize + kModelCrcSize;
 
-enum class ModelCheck : std::uint8_t {
+enum class [[nodiscard]] ModelCheck : std::uint8_t {
   ok = 0,
   too_short,                 ///< fewer bytes than the header or the format needs
   too_long,                  ///< bytes after the CRC

@@ -1,7 +1,8 @@
 /* C API of the lidarwx device library, for C firmware. C99 and C++.
  *
- * Memory: the caller owns a lidarwx_sensor_t (static or on a task stack, about 2 KiB);
- * the library never allocates. Nothing here blocks, reads a clock or throws.
+ * Memory: the caller owns a lidarwx_sensor_t (static or on a task stack,
+ * LIDARWX_SENSOR_STORAGE_SIZE bytes plus a few; lidarwx_bench_pipeline prints how much of
+ * it the pipeline uses); the library never allocates. Nothing here blocks, reads a clock or throws.
  * Not thread-safe: one sensor object per task, or the caller serialises access. */
 #ifndef LIDARWX_LIDARWX_C_H
 #define LIDARWX_LIDARWX_C_H
