@@ -82,6 +82,15 @@ int poll_stream(void* context, std::uint8_t* buffer, std::size_t capacity, std::
   return 1;
 }
 
+// Steps the C task every kStep until `until`, the task polling the stream itself.
+void run_polled(lidarwx_task_t* task, const Stream& s, MonotonicUs until, CFrames* c) {
+  CPoll poll{&s};
+  for (MonotonicUs now = kStart; now < until; now += kStep) {
+    poll.now = now;
+    ASSERT_EQ(lidarwx_task_step(task, now, poll_stream, &poll, record, c, nullptr), LIDARWX_OK);
+  }
+}
+
 bool same(const CanFrame& a, const lidarwx_can_frame_t& b) {
   return a.id == b.id && a.extended == (b.extended != 0U) && a.dlc == b.dlc &&
          std::memcmp(a.data.data(), b.data, 8) == 0;
@@ -157,12 +166,7 @@ TEST(CTaskApi, PolledDatagramsGiveTheSameFramesAndTheStatusMatchesTheBus) {
   static lidarwx_task_t task;
   ASSERT_EQ(lidarwx_task_init(&task, nullptr, test_model()), LIDARWX_OK);
   CFrames c;
-  CPoll poll{&s};
-  for (MonotonicUs now = kStart; now < until; now += kStep) {
-    poll.now = now;
-    ASSERT_EQ(lidarwx_task_step(&task, now, poll_stream, &poll, record, &c, nullptr),
-              LIDARWX_OK);
-  }
+  run_polled(&task, s, until, &c);
   expect_same_frames(reference, c);
   lidarwx_weather_status_t status;
   ASSERT_EQ(lidarwx_task_status(&task, &status), LIDARWX_OK);
@@ -181,12 +185,7 @@ TEST(CTaskApi, ShippedModelsRunAsInTheCppTask) {
   static lidarwx_task_t task;
   ASSERT_EQ(lidarwx_task_init(&task, nullptr, lidarwx_model_vlp16_strongest()), LIDARWX_OK);
   CFrames c;
-  CPoll poll{&s};
-  for (MonotonicUs now = kStart; now < until; now += kStep) {
-    poll.now = now;
-    ASSERT_EQ(lidarwx_task_step(&task, now, poll_stream, &poll, record, &c, nullptr),
-              LIDARWX_OK);
-  }
+  run_polled(&task, s, until, &c);
   expect_same_frames(reference, c);
   lidarwx_task_counters_t counters;
   ASSERT_EQ(lidarwx_task_read_counters(&task, nullptr, &counters), LIDARWX_OK);
@@ -194,12 +193,7 @@ TEST(CTaskApi, ShippedModelsRunAsInTheCppTask) {
   EXPECT_EQ(counters.model_mismatch_frames, 0U);
   // The dual model on a strongest-return stream: mismatch, never a class.
   ASSERT_EQ(lidarwx_task_init(&task, nullptr, lidarwx_model_vlp16_dual()), LIDARWX_OK);
-  poll = CPoll{&s};
-  for (MonotonicUs now = kStart; now < kStart + 500000; now += kStep) {
-    poll.now = now;
-    ASSERT_EQ(lidarwx_task_step(&task, now, poll_stream, &poll, record, &c, nullptr),
-              LIDARWX_OK);
-  }
+  run_polled(&task, s, kStart + 500000, &c);
   lidarwx_weather_status_t status;
   ASSERT_EQ(lidarwx_task_status(&task, &status), LIDARWX_OK);
   EXPECT_EQ(status.state, LIDARWX_STATE_MODEL_MISMATCH);
