@@ -99,12 +99,37 @@ if(LIDARWX_CLANG_TIDY AND NOT CMAKE_CROSSCOMPILING AND NOT LIDARWX_SANITIZE
     "${LIDARWX_CLANG_TIDY_EXE};--quiet;--extra-arg=-Wno-unknown-warning-option")
 endif()
 
+# Layout of the device code (.clang-format): the test format_check fails on any difference,
+# the target `format` rewrites the files. Generated model headers are left as generated.
+find_program(LIDARWX_CLANG_FORMAT_EXE NAMES clang-format clang-format-14)
+file(GLOB_RECURSE LIDARWX_FORMATTED_SOURCES CONFIGURE_DEPENDS
+  lib/*.cpp include/*.hpp include/*.h firmware_shim/*.cpp firmware_shim/*.hpp
+  firmware_shim/*.h firmware_shim/*.c)
+list(FILTER LIDARWX_FORMATTED_SOURCES EXCLUDE REGEX "/include/lidarwx/models/")
+if(LIDARWX_CLANG_FORMAT_EXE)
+  add_custom_target(format
+    COMMAND ${LIDARWX_CLANG_FORMAT_EXE} -i ${LIDARWX_FORMATTED_SOURCES}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+    COMMENT "clang-format over the device code" VERBATIM)
+endif()
+
 if(NOT LIDARWX_DEVICE_ONLY)
   add_subdirectory(platform/linux)
   add_subdirectory(tools)
   if(LIDARWX_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
+    if(LIDARWX_CLANG_FORMAT_EXE)
+      add_test(NAME format_check
+        COMMAND ${LIDARWX_CLANG_FORMAT_EXE} --dry-run -Werror ${LIDARWX_FORMATTED_SOURCES}
+        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+      # The check must be able to fail: a misformatted fixture with the same style file.
+      add_test(NAME format_check_reports_findings
+        COMMAND ${LIDARWX_CLANG_FORMAT_EXE} --dry-run -Werror
+                --style=file:${CMAKE_CURRENT_SOURCE_DIR}/.clang-format
+                ${CMAKE_CURRENT_SOURCE_DIR}/tests/format_fixture/misformatted.cpp)
+      set_tests_properties(format_check_reports_findings PROPERTIES WILL_FAIL TRUE)
+    endif()
   endif()
   if(LIDARWX_BUILD_FUZZERS)
     add_subdirectory(tests/fuzz)

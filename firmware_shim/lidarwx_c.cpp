@@ -54,7 +54,8 @@ int lidarwx_sensor_init(lidarwx_sensor_t* sensor) {
   // Trivially destructible (asserted above), so constructing over an old pipeline is fine.
   // cppcheck reads the placement new as a use of p before its initialisation.
   // cppcheck-suppress legacyUninitvar
-  auto* p = ::new (static_cast<void*>(sensor->storage.bytes)) SensorPipeline;  // device-code-ok: placement new into caller-owned storage, no heap
+  auto* p = ::new (static_cast<void*>(sensor->storage.bytes))
+      SensorPipeline;  // device-code-ok: placement new into caller-owned storage, no heap
   const lidarwx::Status status = p->configure(lidarwx::PipelineConfig{});
   if (status == lidarwx::Status::ok) {
     sensor->magic = kMagic;

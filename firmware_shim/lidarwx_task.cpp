@@ -31,16 +31,14 @@ static_assert(LIDARWX_CAN_QUEUED == static_cast<int>(lidarwx::CanSendResult::que
                   LIDARWX_CAN_BUSY == static_cast<int>(lidarwx::CanSendResult::busy) &&
                   LIDARWX_CAN_FAILED == static_cast<int>(lidarwx::CanSendResult::failed),
               "send results must mirror lidarwx::CanSendResult");
-static_assert(LIDARWX_STATE_FAULT == static_cast<int>(lidarwx::SystemState::fault) &&
-                  LIDARWX_STATE_MODEL_MISMATCH ==
-                      static_cast<int>(lidarwx::SystemState::model_mismatch) &&
-                  LIDARWX_STATE_SENSOR_TIMEOUT ==
-                      static_cast<int>(lidarwx::SystemState::sensor_timeout) &&
-                  LIDARWX_STATE_DEGRADED_INPUT ==
-                      static_cast<int>(lidarwx::SystemState::degraded_input) &&
-                  LIDARWX_STATE_VALID == static_cast<int>(lidarwx::SystemState::valid) &&
-                  LIDARWX_STATE_INIT == static_cast<int>(lidarwx::SystemState::init),
-              "states must mirror lidarwx::SystemState");
+static_assert(
+    LIDARWX_STATE_FAULT == static_cast<int>(lidarwx::SystemState::fault) &&
+        LIDARWX_STATE_MODEL_MISMATCH == static_cast<int>(lidarwx::SystemState::model_mismatch) &&
+        LIDARWX_STATE_SENSOR_TIMEOUT == static_cast<int>(lidarwx::SystemState::sensor_timeout) &&
+        LIDARWX_STATE_DEGRADED_INPUT == static_cast<int>(lidarwx::SystemState::degraded_input) &&
+        LIDARWX_STATE_VALID == static_cast<int>(lidarwx::SystemState::valid) &&
+        LIDARWX_STATE_INIT == static_cast<int>(lidarwx::SystemState::init),
+    "states must mirror lidarwx::SystemState");
 static_assert(LIDARWX_WEATHER_CLEAR == static_cast<int>(lidarwx::WeatherClass::clear) &&
                   LIDARWX_WEATHER_RAIN == static_cast<int>(lidarwx::WeatherClass::rain) &&
                   LIDARWX_WEATHER_FOG == static_cast<int>(lidarwx::WeatherClass::fog) &&
@@ -164,7 +162,8 @@ int lidarwx_task_init(lidarwx_task_t* task, const lidarwx_task_config_t* config,
   // Trivially destructible (asserted above), so constructing over an old task is fine.
   // cppcheck reads the placement new as a use of t before its initialisation.
   // cppcheck-suppress legacyUninitvar
-  auto* t = ::new (static_cast<void*>(task->storage.bytes)) CyclicTask;  // device-code-ok: placement new into caller-owned storage, no heap
+  auto* t = ::new (static_cast<void*>(task->storage.bytes))
+      CyclicTask;  // device-code-ok: placement new into caller-owned storage, no heap
   const lidarwx::Status status =
       t->configure(to_cpp(c, model), model != nullptr ? model->image : nullptr);
   if (status == lidarwx::Status::ok) {
@@ -173,8 +172,7 @@ int lidarwx_task_init(lidarwx_task_t* task, const lidarwx_task_config_t* config,
   return static_cast<int>(status);
 }
 
-int lidarwx_task_feed(lidarwx_task_t* task, const uint8_t* data, size_t size,
-                      int64_t received_us) {
+int lidarwx_task_feed(lidarwx_task_t* task, const uint8_t* data, size_t size, int64_t received_us) {
   if (!ready(task)) {
     return LIDARWX_INVALID_ARGUMENT;
   }

@@ -49,11 +49,11 @@ int main() {
     // One 10 ms cycle: the ~7.5 datagrams a VLP-16 sends in it, then the step.
     for (int k = 0; k < 8; ++k) {
       lidarwx::m7_example::synthesise(g_packet, static_cast<std::uint16_t>(azimuth_cdeg),
-                                    timestamp_us);
+                                      timestamp_us);
       (void)lidarwx_task_feed(&g_task, g_packet, sizeof g_packet, now_us);
       azimuth_cdeg = (azimuth_cdeg + lidarwx::m7_example::kPacketAzimuthStepCdeg) % 36000U;
       timestamp_us =
-        (timestamp_us + lidarwx::m7_example::kPacketPeriodUs) % vlp16::kMicrosecondsPerHour;
+          (timestamp_us + lidarwx::m7_example::kPacketPeriodUs) % vlp16::kMicrosecondsPerHour;
       now_us += lidarwx::m7_example::kPacketPeriodUs;
     }
     (void)lidarwx_task_step(&g_task, now_us, nullptr, nullptr, can_send, nullptr, nullptr);

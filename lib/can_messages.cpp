@@ -92,12 +92,10 @@ PageValues page_values(const DiagnosticCounters& c, DiagPage page) {
       return {low16(c.datagrams), low16(c.missing_packets), low8(c.malformed_datagrams)};
     case DiagPage::frames: {
       const std::uint32_t half_percent = (std::uint32_t{c.loss_permille} + 2U) / 5U;
-      return {low16(c.frames), low16(c.incomplete_frames),
-              saturate<std::uint8_t>(half_percent)};
+      return {low16(c.frames), low16(c.incomplete_frames), saturate<std::uint8_t>(half_percent)};
     }
     case DiagPage::classification:
-      return {low16(c.frames_classified),
-              saturate<std::uint16_t>(c.roi_points),
+      return {low16(c.frames_classified), saturate<std::uint16_t>(c.roi_points),
               c.saturated_features};
     case DiagPage::timing:
       return {low16(c.deadline_misses), low16(c.can_send_busy), low8(c.can_send_failed)};
@@ -108,8 +106,8 @@ PageValues page_values(const DiagnosticCounters& c, DiagPage page) {
     case DiagPage::novelty: {
       // Distance d^2 in whole units, 12 bits saturated; reason in the top nibble.
       const std::int64_t units = round_shift(c.last_novelty_distance_q16, 16);
-      const auto distance = static_cast<std::uint32_t>(
-          clamp<std::int64_t>(units, 0, kDiagNoveltyDistanceMax));
+      const auto distance =
+          static_cast<std::uint32_t>(clamp<std::int64_t>(units, 0, kDiagNoveltyDistanceMax));
       const std::uint32_t reason = c.last_novelty_reason & 0x0FU;
       return {low16(c.not_assessable_frames), static_cast<std::uint16_t>(distance | (reason << 12)),
               c.last_novelty_feature};
@@ -129,8 +127,7 @@ Status validate(const CanOutputConfig& config) {
       config.status_data_id == config.diagnostics_data_id ||
       config.status_data_id == config.quantities_data_id ||
       config.diagnostics_data_id == config.quantities_data_id || config.status_cycle_us <= 0 ||
-      config.diagnostics_cycle_us <= 0 ||
-      validate(status_e2e_config(config)) != Status::ok) {
+      config.diagnostics_cycle_us <= 0 || validate(status_e2e_config(config)) != Status::ok) {
     return Status::invalid_argument;
   }
   return Status::ok;
@@ -210,16 +207,15 @@ Status CanMessageEncoder::encode_quantities(const CanOutputConfig& config,
   frame.extended = config.extended_ids;
   frame.dlc = kFrameBytes;
   store_word(w, frame.data);
-  if (quantities_sender_.protect(quantities_e2e_config(config), frame.data.data()) !=
-      Status::ok) {
+  if (quantities_sender_.protect(quantities_e2e_config(config), frame.data.data()) != Status::ok) {
     return Status::invalid_argument;
   }
   *out = frame;
   return Status::ok;
 }
 
-Status CanMessageEncoder::encode_status(const CanOutputConfig& config,
-                                        const WeatherStatus& status, CanFrame* out) {
+Status CanMessageEncoder::encode_status(const CanOutputConfig& config, const WeatherStatus& status,
+                                        CanFrame* out) {
   if (out == nullptr || validate(config) != Status::ok) {
     return Status::invalid_argument;
   }
@@ -244,8 +240,7 @@ Status CanMessageEncoder::encode_status(const CanOutputConfig& config,
 }
 
 Status CanMessageEncoder::encode_diagnostics(const CanOutputConfig& config,
-                                             const DiagnosticCounters& counters,
-                                             CanFrame* out) {
+                                             const DiagnosticCounters& counters, CanFrame* out) {
   const Status result =
       encode_diagnostics_page(config, counters, static_cast<DiagPage>(next_page_), out);
   if (result == Status::ok) {
@@ -255,8 +250,8 @@ Status CanMessageEncoder::encode_diagnostics(const CanOutputConfig& config,
 }
 
 Status CanMessageEncoder::encode_diagnostics_page(const CanOutputConfig& config,
-                                                  const DiagnosticCounters& counters,
-                                                  DiagPage page, CanFrame* out) {
+                                                  const DiagnosticCounters& counters, DiagPage page,
+                                                  CanFrame* out) {
   if (out == nullptr || validate(config) != Status::ok ||
       static_cast<std::uint8_t>(page) >= kDiagPageCount) {
     return Status::invalid_argument;
@@ -298,8 +293,7 @@ bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusS
   return true;
 }
 
-bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config,
-                       QuantitySignals* out) {
+bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config, QuantitySignals* out) {
   if (out == nullptr || !is_message(frame, config.quantities_id, config.extended_ids)) {
     return false;
   }

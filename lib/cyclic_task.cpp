@@ -45,8 +45,7 @@ ModelCheck check_model_against_config(const ModelImage& model, const PipelineCon
 }
 
 // Next slot strictly after `now` on the grid due + k * cycle; counts skipped slots.
-MonotonicUs next_slot(MonotonicUs due, MonotonicUs cycle, MonotonicUs now,
-                      std::uint32_t& missed) {
+MonotonicUs next_slot(MonotonicUs due, MonotonicUs cycle, MonotonicUs now, std::uint32_t& missed) {
   MonotonicUs next = due + cycle;
   if (next <= now) {
     const MonotonicUs skipped = (now - next) / cycle + 1;
@@ -61,16 +60,14 @@ MonotonicUs next_slot(MonotonicUs due, MonotonicUs cycle, MonotonicUs now,
 Status validate(const CyclicTaskConfig& config) {
   if (validate(config.pipeline) != Status::ok || validate(config.tracker) != Status::ok ||
       validate(config.can) != Status::ok || config.max_datagrams_per_step == 0U ||
-      config.max_datagrams_per_step > kMaxDatagramsPerStepLimit ||
-      config.reorder_hold_us < 0 || config.reorder_hold_us > 1000000) {
+      config.max_datagrams_per_step > kMaxDatagramsPerStepLimit || config.reorder_hold_us < 0 ||
+      config.reorder_hold_us > 1000000) {
     return Status::invalid_argument;
   }
   return Status::ok;
 }
 
-Status CyclicTask::configure(const CyclicTaskConfig& config) {
-  return configure(config, nullptr);
-}
+Status CyclicTask::configure(const CyclicTaskConfig& config) { return configure(config, nullptr); }
 
 Status CyclicTask::configure(const CyclicTaskConfig& config, const ModelImage* model) {
   if (validate(config) != Status::ok) {
@@ -159,8 +156,8 @@ void CyclicTask::schedule(MonotonicUs now, bool frame_ended) {
   // Frame-synchronous mode: news (a finished frame, a new system state) goes out at once,
   // at most every half cycle; the timer keeps the cycle when nothing happens.
   const bool news = frame_ended || tracker_.status().state != last_status_state_;
-  const bool event = config_.send_status_at_frame_end && news &&
-                     now - last_status_encoded_ >= cycle / 2;
+  const bool event =
+      config_.send_status_at_frame_end && news && now - last_status_encoded_ >= cycle / 2;
   if (event || now >= next_status_due_) {
     if (status_pending_) {
       count_up(counters_.frames_superseded);
@@ -189,8 +186,8 @@ void CyclicTask::schedule(MonotonicUs now, bool frame_ended) {
     }
     diagnostics_pending_ = encoder_.encode_diagnostics(config_.can, diagnostics(),
                                                        &pending_diagnostics_) == Status::ok;
-    next_diagnostics_due_ = next_slot(next_diagnostics_due_, config_.can.diagnostics_cycle_us,
-                                      now, counters_.missed_slots);
+    next_diagnostics_due_ = next_slot(next_diagnostics_due_, config_.can.diagnostics_cycle_us, now,
+                                      counters_.missed_slots);
   }
 }
 
@@ -263,8 +260,7 @@ StepReport CyclicTask::step(MonotonicUs now, PacketSource& source, CanSink& sink
     process(datagram_.data(), size, received_us, report);
   }
   // Bounded: each call decodes at least one held packet or returns 0.
-  const std::int64_t received_before =
-      now + config_.host_time_offset_us - config_.reorder_hold_us;
+  const std::int64_t received_before = now + config_.host_time_offset_us - config_.reorder_hold_us;
   for (std::uint8_t k = 0; k <= kMaxReorderDepth; ++k) {
     const std::uint8_t n = pipeline_.release_held(received_before);
     if (n == 0U) {

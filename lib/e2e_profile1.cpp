@@ -56,8 +56,8 @@ std::uint8_t data_id_nibble(const E2eProfile1Config& config) {
 
 }  // namespace
 
-std::uint8_t crc8_sae_j1850(const std::uint8_t* data, std::size_t length,
-                            std::uint8_t start_value, bool is_first_call) {
+std::uint8_t crc8_sae_j1850(const std::uint8_t* data, std::size_t length, std::uint8_t start_value,
+                            bool is_first_call) {
   const std::uint8_t initial = is_first_call
                                    ? kCrc8J1850InitialValue
                                    : static_cast<std::uint8_t>(start_value ^ kCrc8J1850FinalXor);
@@ -85,8 +85,7 @@ Status validate(const E2eProfile1Config& config) {
   switch (config.data_id_mode) {
     case E2eDataIdMode::both:
     case E2eDataIdMode::alt:
-    case E2eDataIdMode::low:
-      return Status::ok;
+    case E2eDataIdMode::low: return Status::ok;
     case E2eDataIdMode::nibble:
       if (config.data_id_nibble_offset_bits % 4U != 0U ||
           config.data_id_nibble_offset_bits / 8U >= length ||
@@ -105,18 +104,10 @@ std::uint8_t e2e_profile1_crc(const E2eProfile1Config& config, const std::uint8_
   const auto high = static_cast<std::uint8_t>(config.data_id >> 8);
   std::uint8_t c = 0x00U;
   switch (config.data_id_mode) {
-    case E2eDataIdMode::both:
-      c = crc8_raw_byte(crc8_raw_byte(c, low), high);
-      break;
-    case E2eDataIdMode::alt:
-      c = crc8_raw_byte(c, (counter % 2U) == 0U ? low : high);
-      break;
-    case E2eDataIdMode::low:
-      c = crc8_raw_byte(c, low);
-      break;
-    case E2eDataIdMode::nibble:
-      c = crc8_raw_byte(crc8_raw_byte(c, low), 0x00U);
-      break;
+    case E2eDataIdMode::both: c = crc8_raw_byte(crc8_raw_byte(c, low), high); break;
+    case E2eDataIdMode::alt: c = crc8_raw_byte(c, (counter % 2U) == 0U ? low : high); break;
+    case E2eDataIdMode::low: c = crc8_raw_byte(c, low); break;
+    case E2eDataIdMode::nibble: c = crc8_raw_byte(crc8_raw_byte(c, low), 0x00U); break;
   }
   const std::size_t crc_byte = config.crc_offset_bits / 8U;
   c = crc8_raw(c, data, crc_byte);
@@ -141,8 +132,8 @@ Status E2eProfile1Sender::protect(const E2eProfile1Config& config, std::uint8_t*
   return Status::ok;
 }
 
-E2eCheckStatus E2eProfile1Receiver::check(const E2eProfile1Config& config,
-                                          const std::uint8_t* data, std::size_t length) {
+E2eCheckStatus E2eProfile1Receiver::check(const E2eProfile1Config& config, const std::uint8_t* data,
+                                          std::size_t length) {
   if (data == nullptr || validate(config) != Status::ok || length != config.data_length_bytes) {
     return E2eCheckStatus::bad_argument;
   }
@@ -162,8 +153,8 @@ E2eCheckStatus E2eProfile1Receiver::check(const E2eProfile1Config& config,
     last_counter_ = counter;
     return E2eCheckStatus::initial;
   }
-  const auto delta = static_cast<std::uint8_t>(
-      (counter + kE2eP1CounterModulo - last_counter_) % kE2eP1CounterModulo);
+  const auto delta = static_cast<std::uint8_t>((counter + kE2eP1CounterModulo - last_counter_) %
+                                               kE2eP1CounterModulo);
   if (delta == 0U) {
     return E2eCheckStatus::repeated;
   }

@@ -5,9 +5,7 @@
 namespace lidarwx {
 namespace {
 
-constexpr std::uint64_t bit(Feature f) {
-  return std::uint64_t{1} << static_cast<unsigned>(f);
-}
+constexpr std::uint64_t bit(Feature f) { return std::uint64_t{1} << static_cast<unsigned>(f); }
 
 void set(FeatureVector& v, Feature f, double value) {
   v.value[static_cast<std::size_t>(f)] = value;
@@ -22,7 +20,8 @@ void rotate(std::array<std::array<double, 3>, 3>& a, std::array<std::array<doubl
   if (apq == 0.0) {
     return;
   }
-  if (std::fabs(a[p][p]) + g == std::fabs(a[p][p]) && std::fabs(a[q][q]) + g == std::fabs(a[q][q])) {
+  if (std::fabs(a[p][p]) + g == std::fabs(a[p][p]) &&
+      std::fabs(a[q][q]) + g == std::fabs(a[q][q])) {
     a[p][q] = 0.0;
     a[q][p] = 0.0;
     return;
@@ -101,9 +100,9 @@ constexpr double kMinReference = 0.25;
 // The median intensity of the reference returns, interpolated inside its byte's bin:
 // v - 0.5 + (n / 2 - below) / at = v + (n - 2 below - at) / (2 at), from exact integers.
 double reference_median(const RevolutionSummary& r) {
-  const double numerator = static_cast<double>(std::int64_t{r.reference_returns} -
-                                               2 * std::int64_t{r.reference_below} -
-                                               std::int64_t{r.reference_at});
+  const double numerator =
+      static_cast<double>(std::int64_t{r.reference_returns} - 2 * std::int64_t{r.reference_below} -
+                          std::int64_t{r.reference_at});
   const double median = static_cast<double>(r.reference_median_byte) +
                         numerator / (2.0 * static_cast<double>(r.reference_at));
   return median > kMinReference ? median : kMinReference;
@@ -183,10 +182,10 @@ FeatureVector compute_features(const RoiMoments& m, const IsolatedReturnCounts& 
   }
   const double nd = static_cast<double>(n);
   // Echo number moments follow from the counts; n * sum(e^2) < 2^42, exact in int64.
-  const std::int64_t sum_e = std::int64_t{m.count[0]} + 2 * std::int64_t{m.count[1]} +
-                             3 * std::int64_t{m.count[2]};
-  const std::int64_t sum_e2 = std::int64_t{m.count[0]} + 4 * std::int64_t{m.count[1]} +
-                              9 * std::int64_t{m.count[2]};
+  const std::int64_t sum_e =
+      std::int64_t{m.count[0]} + 2 * std::int64_t{m.count[1]} + 3 * std::int64_t{m.count[2]};
+  const std::int64_t sum_e2 =
+      std::int64_t{m.count[0]} + 4 * std::int64_t{m.count[1]} + 9 * std::int64_t{m.count[2]};
   const std::int64_t ni = static_cast<std::int64_t>(n);
   set(v, Feature::mean_echo, static_cast<double>(sum_e) / nd);
   set(v, Feature::var_echo, static_cast<double>(ni * sum_e2 - sum_e * sum_e) / (nd * nd));

@@ -98,8 +98,7 @@ const char* to_string(PacketCheck check) {
     case PacketCheck::ok: return "ok";
 #define LIDARWX_IGNORE(name)
 #define LIDARWX_CHECK_NAME(name, text) \
-  case PacketCheck::name:              \
-    return text;
+  case PacketCheck::name: return text;
       LIDARWX_DECODE_COUNTERS(LIDARWX_IGNORE, LIDARWX_CHECK_NAME)
 #undef LIDARWX_CHECK_NAME
 #undef LIDARWX_IGNORE

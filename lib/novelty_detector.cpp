@@ -40,7 +40,8 @@ ClassDistance class_distance(const std::array<std::int32_t, kFeatureCount>& z,
     for (std::size_t b = 0; b <= a; ++b) {
       acc += static_cast<std::int64_t>(g.whiten_q16[row + active[b]]) * e[active[b]];
     }
-    const std::int64_t y = clamp(round_shift(acc, 16), -std::int64_t{kNoveltyYLimitQ16}, std::int64_t{kNoveltyYLimitQ16});
+    const std::int64_t y = clamp(round_shift(acc, 16), -std::int64_t{kNoveltyYLimitQ16},
+                                 std::int64_t{kNoveltyYLimitQ16});
     const std::int64_t y2 = y * y;
     out.d2_q32 += y2;
     if (y2 > top) {

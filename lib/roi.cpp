@@ -67,8 +67,8 @@ Status validate(const RoiBox& box) {
       return Status::invalid_argument;
     }
   }
-  if (box.x_min_mm > box.x_max_mm || box.y_min_mm > box.y_max_mm ||
-      box.z_min_mm > box.z_max_mm || box.min_range_mm > static_cast<std::uint32_t>(kMaxBoundMm)) {
+  if (box.x_min_mm > box.x_max_mm || box.y_min_mm > box.y_max_mm || box.z_min_mm > box.z_max_mm ||
+      box.min_range_mm > static_cast<std::uint32_t>(kMaxBoundMm)) {
     return Status::invalid_argument;
   }
   return Status::ok;

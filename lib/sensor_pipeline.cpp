@@ -27,9 +27,7 @@ void count_check(DecodeCounters& c, PacketCheck check) {
     case PacketCheck::ok: break;
 #define LIDARWX_IGNORE(name)
 #define LIDARWX_COUNT_CHECK(name, text) \
-  case PacketCheck::name:               \
-    count_up(c.name);                   \
-    break;
+  case PacketCheck::name: count_up(c.name); break;
       LIDARWX_DECODE_COUNTERS(LIDARWX_IGNORE, LIDARWX_COUNT_CHECK)
 #undef LIDARWX_COUNT_CHECK
 #undef LIDARWX_IGNORE
@@ -164,8 +162,8 @@ struct SensorPipeline::PointVisitor {
 template <std::uint8_t kEcho>
 [[gnu::noinline]] void SensorPipeline::add_if_inside(std::uint32_t record,
                                                      std::uint16_t distance_raw,
-                                                     std::uint8_t intensity,
-                                                     std::uint16_t azimuth, std::uint16_t step) {
+                                                     std::uint8_t intensity, std::uint16_t azimuth,
+                                                     std::uint16_t step) {
   Point p{};
   if (roi_test_.inside(record & 15U, distance_raw, intensity,
                        vlp16::interpolate_azimuth(azimuth, step, record), kEcho, p)) {
@@ -555,7 +553,8 @@ void SensorPipeline::finish_frame(bool ended_at_cut) {
     count_up(counters_.incomplete_frames);
   }
   if (points_ != nullptr) {
-    first_point_of_next_frame_ = static_cast<std::uint32_t>(points_->size()) - points_at_call_start_;
+    first_point_of_next_frame_ =
+        static_cast<std::uint32_t>(points_->size()) - points_at_call_start_;
   }
 }
 

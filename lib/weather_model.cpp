@@ -268,11 +268,10 @@ Status quantize_features(const FeatureVector& features, const LinearWeatherModel
   return Status::ok;
 }
 
-std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling,
-                         std::uint8_t* saturated) {
+std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling, std::uint8_t* saturated) {
   const std::int64_t d = static_cast<std::int64_t>(x_q) - scaling.mean_q;  // |d| < 2^32
   const unsigned shift = scaling.shift > kMaxScaleShift ? 62U : scaling.shift;
-  const std::int64_t z = round_shift(d * scaling.scale_q, shift);     // |d * s| < 2^63
+  const std::int64_t z = round_shift(d * scaling.scale_q, shift);  // |d * s| < 2^63
   if (z > kZLimitQ16 || z < -kZLimitQ16) {
     if (saturated != nullptr) {
       count_up(*saturated);
@@ -302,8 +301,10 @@ std::array<std::uint16_t, kClassCount> calibrated_probabilities(
   std::array<std::int32_t, kClassCount> l{};
   std::int32_t l_max = INT32_MIN;
   for (std::size_t c = 0; c < kClassCount; ++c) {
-    const std::int64_t margin_q16 = saturate<std::int32_t>(round_shift(score[c], kScoreFracBits - 16));
-    l[c] = saturate<std::int32_t>(round_shift(margin_q16 * model.calibration_q16[c], 16));  // < 2^62
+    const std::int64_t margin_q16 =
+        saturate<std::int32_t>(round_shift(score[c], kScoreFracBits - 16));
+    l[c] =
+        saturate<std::int32_t>(round_shift(margin_q16 * model.calibration_q16[c], 16));  // < 2^62
     l_max = l[c] > l_max ? l[c] : l_max;
   }
   std::array<std::uint64_t, kClassCount> e{};
@@ -347,11 +348,14 @@ WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherM
 
   const bool intervals = (model.regression_heads & kHeadIntervals) != 0U;
   if (d.cls == WeatherClass::fog && (model.regression_heads & kHeadLog2Mor) != 0U) {
-    const std::int32_t y = saturate<std::int32_t>(round_shift(evaluate(model.log2_mor, z), kScoreFracBits - 16));
+    const std::int32_t y =
+        saturate<std::int32_t>(round_shift(evaluate(model.log2_mor, z), kScoreFracBits - 16));
     d.mor_m = mor_from_log2_q16(y);
     if (intervals) {
-      d.mor_low_m = mor_from_log2_q16(saturate<std::int32_t>(std::int64_t{y} + model.intervals.log2_mor_low_q16));
-      d.mor_high_m = mor_from_log2_q16(saturate<std::int32_t>(std::int64_t{y} + model.intervals.log2_mor_high_q16));
+      d.mor_low_m = mor_from_log2_q16(
+          saturate<std::int32_t>(std::int64_t{y} + model.intervals.log2_mor_low_q16));
+      d.mor_high_m = mor_from_log2_q16(
+          saturate<std::int32_t>(std::int64_t{y} + model.intervals.log2_mor_high_q16));
     }
   }
   if (d.cls == WeatherClass::rain && (model.regression_heads & kHeadRainRate) != 0U) {
@@ -359,7 +363,8 @@ WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherM
     d.rain_rate_q8 = rain_q8_from_q32(y_q32);
     if (intervals) {  // offsets Q15.16 -> Q32.32; |acc| < 2^60, |offset << 16| < 2^47
       d.rain_low_q8 = rain_q8_from_q32(y_q32 + std::int64_t{model.intervals.rain_low_q16} * 65536);
-      d.rain_high_q8 = rain_q8_from_q32(y_q32 + std::int64_t{model.intervals.rain_high_q16} * 65536);
+      d.rain_high_q8 =
+          rain_q8_from_q32(y_q32 + std::int64_t{model.intervals.rain_high_q16} * 65536);
     }
   }
   return d;

@@ -146,10 +146,9 @@ void StatusTracker::add_evidence(const WeatherDecision& decision) {
     status_.evidence_frames += 1U;
   }
   // A frame unlike the training data is evidence for no class, only for "not assessable".
-  const bool changed =
-      decision.novelty.assessable
-          ? hysteresis_.add_frame(decision.cls, decision.confidence_q16)
-          : hysteresis_.add_frame(WeatherClass::not_assessable, UINT16_MAX);
+  const bool changed = decision.novelty.assessable
+                           ? hysteresis_.add_frame(decision.cls, decision.confidence_q16)
+                           : hysteresis_.add_frame(WeatherClass::not_assessable, UINT16_MAX);
   if (!hysteresis_.has_class() || hysteresis_.reported() == WeatherClass::not_assessable) {
     return;  // no class is reported, so nothing to smooth
   }
@@ -205,31 +204,32 @@ void StatusTracker::refresh_window_summary() {
 void StatusTracker::refresh_weather_fields() {
   const WeatherClass reported = hysteresis_.reported();
   status_.weather = reported;
-  status_.confidence_q16 = confidence_.has_value() && reported != WeatherClass::not_assessable
-                               ? saturate<std::uint16_t>(static_cast<std::uint32_t>(
-                                     confidence_.value()))
-                               : 0U;
+  status_.confidence_q16 =
+      confidence_.has_value() && reported != WeatherClass::not_assessable
+          ? saturate<std::uint16_t>(static_cast<std::uint32_t>(confidence_.value()))
+          : 0U;
   status_.mor_available = status_.valid && reported == WeatherClass::fog &&
                           (regression_heads_ & kHeadLog2Mor) != 0U && mor_.has_value();
   status_.mor_m = status_.mor_available ? mor_.value() : 0;
   status_.rain_rate_available = status_.valid && reported == WeatherClass::rain &&
-                                (regression_heads_ & kHeadRainRate) != 0U &&
-                                rain_rate_.has_value();
+                                (regression_heads_ & kHeadRainRate) != 0U && rain_rate_.has_value();
   status_.rain_rate_q8 =
-      status_.rain_rate_available ? saturate<std::uint16_t>(static_cast<std::uint32_t>(rain_rate_.value()))
-                                  : 0U;
+      status_.rain_rate_available
+          ? saturate<std::uint16_t>(static_cast<std::uint32_t>(rain_rate_.value()))
+          : 0U;
   // The intervals follow their point value, when the model has them.
   const bool intervals = (regression_heads_ & kHeadIntervals) != 0U;
   status_.mor_interval_available = status_.mor_available && intervals;
   status_.mor_low_m = status_.mor_interval_available ? mor_low_.value() : 0;
   status_.mor_high_m = status_.mor_interval_available ? mor_high_.value() : 0;
   status_.rain_interval_available = status_.rain_rate_available && intervals;
-  status_.rain_low_q8 =
-      status_.rain_interval_available ? saturate<std::uint16_t>(static_cast<std::uint32_t>(rain_low_.value()))
-                                      : 0U;
+  status_.rain_low_q8 = status_.rain_interval_available
+                            ? saturate<std::uint16_t>(static_cast<std::uint32_t>(rain_low_.value()))
+                            : 0U;
   status_.rain_high_q8 =
-      status_.rain_interval_available ? saturate<std::uint16_t>(static_cast<std::uint32_t>(rain_high_.value()))
-                                      : 0U;
+      status_.rain_interval_available
+          ? saturate<std::uint16_t>(static_cast<std::uint32_t>(rain_high_.value()))
+          : 0U;
 }
 
 void StatusTracker::refresh_state() {

@@ -14,8 +14,9 @@ base+=(qemu-system-x86 busybox-static cpio)
 # The fault-injection tests (tests/faults/): tcpreplay into lidarwxd over a veth pair
 # between two network namespaces (ip netns, iproute2).
 base+=(tcpreplay iproute2)
-# Static analysis of the device code (clang-tidy in the dev build, ctest static_cppcheck).
-base+=(clang-tidy cppcheck)
+# Static analysis of the device code (clang-tidy in the dev build, ctest static_cppcheck)
+# and its layout (ctest format_check, .clang-format).
+base+=(clang-tidy cppcheck clang-format)
 cross=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
        g++-aarch64-linux-gnu qemu-user libpcap-dev:arm64)
 

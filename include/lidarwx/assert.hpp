@@ -19,8 +19,8 @@
 #endif
 
 #if defined(LIDARWX_ENABLE_ASSERTS)
-#define LIDARWX_ASSERT(condition)                                               \
-  ((condition) ? static_cast<void>(0)                                          \
+#define LIDARWX_ASSERT(condition)     \
+  ((condition) ? static_cast<void>(0) \
                : static_cast<void>(LIDARWX_ASSERT_FAILED(__FILE__, __LINE__, #condition)))
 #else
 #define LIDARWX_ASSERT(condition) static_cast<void>(sizeof(condition))

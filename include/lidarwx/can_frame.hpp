@@ -11,9 +11,9 @@ inline constexpr std::uint32_t kCanStandardIdMask = 0x7FFU;
 inline constexpr std::uint32_t kCanExtendedIdMask = 0x1FFFFFFFU;
 
 struct CanFrame {
-  std::uint32_t id = 0;       ///< 11-bit (or 29-bit when extended) identifier, no flag bits
-  bool extended = false;      ///< 29-bit identifier
-  std::uint8_t dlc = 0;       ///< 0..8 data bytes
+  std::uint32_t id = 0;   ///< 11-bit (or 29-bit when extended) identifier, no flag bits
+  bool extended = false;  ///< 29-bit identifier
+  std::uint8_t dlc = 0;   ///< 0..8 data bytes
   std::array<std::uint8_t, 8> data{};
 };
 

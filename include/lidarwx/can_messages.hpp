@@ -1,6 +1,6 @@
 // The three CAN messages of lidarwx: the E2E-protected weather status, the intervals of its
-// quantities and a multiplexed diagnostics message. Layout, units and value tables are the consumer contract in
-// docs/can.md and docs/lidarwx.dbc; this file is their only implementation.
+// quantities and a multiplexed diagnostics message. Layout, units and value tables are the consumer
+// contract in docs/can.md and docs/lidarwx.dbc; this file is their only implementation.
 //
 // All are classic 8-byte frames, Intel (little-endian) bit numbering: signal bit b is bit
 // (b % 8) of byte (b / 8). Both carry AUTOSAR E2E Profile 1 (e2e_profile1.hpp) in the
@@ -53,7 +53,7 @@ struct CanOutputConfig {
   std::uint32_t status_id = 0x5A0U;
   std::uint32_t diagnostics_id = 0x5A1U;
   std::uint32_t quantities_id = 0x5A2U;
-  bool extended_ids = false;            ///< 29-bit identifiers
+  bool extended_ids = false;  ///< 29-bit identifiers
   std::uint16_t status_data_id = 0x05A0U;
   std::uint16_t diagnostics_data_id = 0x05A1U;
   std::uint16_t quantities_data_id = 0x05A2U;
@@ -127,8 +127,8 @@ inline constexpr std::uint8_t kDiagPageCount = 7;
 inline constexpr std::int32_t kDiagNoveltyDistanceMax = 4095;
 
 /// Bits of DiagnosticCounters::output_faults: an output of the owner that is failing now.
-inline constexpr std::uint8_t kOutputFaultCan = 1U << 0;         ///< the CAN driver / socket
-inline constexpr std::uint8_t kOutputFaultLog = 1U << 1;         ///< a log or trace sink
+inline constexpr std::uint8_t kOutputFaultCan = 1U << 0;  ///< the CAN driver / socket
+inline constexpr std::uint8_t kOutputFaultLog = 1U << 1;  ///< a log or trace sink
 
 /// What the diagnostics message reports (full-width; the frame carries the low bits).
 struct DiagnosticCounters {
@@ -137,23 +137,23 @@ struct DiagnosticCounters {
   std::uint32_t malformed_datagrams = 0;  ///< refused by the packet check, any reason
   std::uint32_t frames = 0;
   std::uint32_t incomplete_frames = 0;
-  std::uint16_t loss_permille = 0;        ///< sent as loss_permille / 5 (0.5 %), rounded
+  std::uint16_t loss_permille = 0;  ///< sent as loss_permille / 5 (0.5 %), rounded
   std::uint32_t frames_classified = 0;
-  std::uint32_t roi_points = 0;           ///< ROI samples of the last frame (saturated 16 bit)
-  std::uint8_t saturated_features = 0;    ///< of the last classified frame
+  std::uint32_t roi_points = 0;         ///< ROI samples of the last frame (saturated 16 bit)
+  std::uint8_t saturated_features = 0;  ///< of the last classified frame
   std::uint32_t deadline_misses = 0;
   std::uint32_t can_send_busy = 0;
   std::uint32_t can_send_failed = 0;
   std::uint32_t datagram_budget_exhausted = 0;  ///< steps that stopped at the budget
-  std::uint32_t frames_superseded = 0;  ///< pending frames replaced by a newer one unsent
-  std::uint8_t model_check = 0;         ///< ModelCheck value of the loaded model
-  std::uint32_t timeline_resyncs = 0;   ///< sensor timestamp jumps that began a fresh timeline
-  std::uint32_t reordered_packets = 0;  ///< late packets accepted inside the reorder window
-  std::uint8_t output_faults = 0;       ///< kOutputFault* bits, as set by the owner
+  std::uint32_t frames_superseded = 0;          ///< pending frames replaced by a newer one unsent
+  std::uint8_t model_check = 0;                 ///< ModelCheck value of the loaded model
+  std::uint32_t timeline_resyncs = 0;       ///< sensor timestamp jumps that began a fresh timeline
+  std::uint32_t reordered_packets = 0;      ///< late packets accepted inside the reorder window
+  std::uint8_t output_faults = 0;           ///< kOutputFault* bits, as set by the owner
   std::uint32_t not_assessable_frames = 0;  ///< frames of evidence not assessable
   std::int32_t last_novelty_distance_q16 = 0;  ///< sent as round(d^2), 12 bits saturated
-  std::uint8_t last_novelty_reason = 0;     ///< NoveltyReason (4 bits)
-  std::uint8_t last_novelty_feature = 0;    ///< feature index (8 bits)
+  std::uint8_t last_novelty_reason = 0;        ///< NoveltyReason (4 bits)
+  std::uint8_t last_novelty_feature = 0;       ///< feature index (8 bits)
 };
 
 /// Packs and protects both messages; owns their alive counters and the page rotation.
@@ -162,8 +162,7 @@ class CanMessageEncoder {
   /// Counters to 0, first diagnostics page 0.
   void reset();
   /// invalid_argument (out untouched) for an invalid config or a null pointer.
-  Status encode_status(const CanOutputConfig& config, const WeatherStatus& status,
-                       CanFrame* out);
+  Status encode_status(const CanOutputConfig& config, const WeatherStatus& status, CanFrame* out);
   /// The intervals of the status, with their own alive counter.
   Status encode_quantities(const CanOutputConfig& config, const WeatherStatus& status,
                            CanFrame* out);
@@ -171,9 +170,8 @@ class CanMessageEncoder {
   Status encode_diagnostics(const CanOutputConfig& config, const DiagnosticCounters& counters,
                             CanFrame* out);
   /// A given page, without advancing the rotation.
-  Status encode_diagnostics_page(const CanOutputConfig& config,
-                                 const DiagnosticCounters& counters, DiagPage page,
-                                 CanFrame* out);
+  Status encode_diagnostics_page(const CanOutputConfig& config, const DiagnosticCounters& counters,
+                                 DiagPage page, CanFrame* out);
 
  private:
   E2eProfile1Sender status_sender_{};
@@ -188,8 +186,7 @@ class CanMessageEncoder {
 bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusSignals* out);
 
 /// Raw signals of a quantities frame; as unpack_status (no E2E check).
-bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config,
-                       QuantitySignals* out);
+bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config, QuantitySignals* out);
 
 /// The page of a diagnostics frame and its three values written into the matching fields
 /// of *out (low bits only; loss_permille as sent x 5). Other fields are left as they were.

@@ -28,10 +28,10 @@ class PacketSource {
 };
 
 /// Result of handing one frame to a CAN controller.
-enum class [[nodiscard]] CanSendResult : std::uint8_t {
-  queued = 0,   ///< accepted by the controller or driver queue
-  busy,         ///< transmit buffer full (ENOBUFS, EAGAIN, no mailbox): retry in a later cycle
-  failed,       ///< the frame is lost (bus-off, interface down): counted, not retried
+enum class [[nodiscard]] CanSendResult : std::uint8_t{
+    queued = 0,  ///< accepted by the controller or driver queue
+    busy,        ///< transmit buffer full (ENOBUFS, EAGAIN, no mailbox): retry in a later cycle
+    failed,      ///< the frame is lost (bus-off, interface down): counted, not retried
 };
 
 /// A CAN transmitter. Must return at once.

@@ -18,13 +18,13 @@
 //      step: next_due += cycle, so the schedule does not drift with the step jitter; slots
 //      lost because step() came late by more than a cycle are skipped and counted;
 //   5. hands pending frames to the CanSink: status, quantities, diagnostics. busy: the
-//      frame stays pending and is tried again next step (the frames after it wait); failed: dropped and counted. A pending frame still unsent when its next slot
-//      comes is replaced by the fresh one (counted as superseded; the receiver sees the
-//      alive counter skip one value).
+//      frame stays pending and is tried again next step (the frames after it wait); failed: dropped
+//      and counted. A pending frame still unsent when its next slot comes is replaced by the fresh
+//      one (counted as superseded; the receiver sees the alive counter skip one value).
 // Work per step: O(max_datagrams_per_step * 384) returns plus at most three sends.
 //
-// Model: the task keeps a pointer to a ModelImage (the model lives in flash or in a static the caller
-// owns and must outlive the task). No model, a model whose identity does not fit the
+// Model: the task keeps a pointer to a ModelImage (the model lives in flash or in a static the
+// caller owns and must outlive the task). No model, a model whose identity does not fit the
 // configuration, or frames from another sensor or return mode than the model's: the state
 // is MODEL_MISMATCH and frames are not classified.
 #pragma once
@@ -88,12 +88,12 @@ Status validate(const CyclicTaskConfig& config);
 
 /// What one step() did, with the ingest() calls since the previous step (counts saturate).
 struct StepReport {
-  std::uint16_t datagrams = 0;          ///< polled from the source or ingested
+  std::uint16_t datagrams = 0;  ///< polled from the source or ingested
   std::uint16_t frames_completed = 0;
   std::uint16_t frames_classified = 0;
-  std::uint8_t frames_sent = 0;         ///< status, quantities and diagnostics frames queued
-  std::uint8_t send_busy = 0;           ///< sink busy: frame kept for the next step
-  std::uint8_t send_failed = 0;         ///< sink failed: frame dropped
+  std::uint8_t frames_sent = 0;            ///< status, quantities and diagnostics frames queued
+  std::uint8_t send_busy = 0;              ///< sink busy: frame kept for the next step
+  std::uint8_t send_failed = 0;            ///< sink failed: frame dropped
   bool datagram_budget_exhausted = false;  ///< stopped at max_datagrams_per_step
 };
 
@@ -106,12 +106,12 @@ struct TaskCounters {
   std::uint32_t status_frames_sent = 0;
   std::uint32_t diagnostics_frames_sent = 0;
   std::uint32_t quantities_frames_sent = 0;
-  std::uint32_t send_busy = 0;           ///< each busy answer; the frame is retried
+  std::uint32_t send_busy = 0;  ///< each busy answer; the frame is retried
   std::uint32_t send_failed = 0;
-  std::uint32_t frames_superseded = 0;   ///< pending frames replaced before being sent
-  std::uint32_t missed_slots = 0;        ///< slots skipped because step() came too late
+  std::uint32_t frames_superseded = 0;  ///< pending frames replaced before being sent
+  std::uint32_t missed_slots = 0;       ///< slots skipped because step() came too late
   std::uint32_t datagram_budget_exhausted = 0;
-  std::uint32_t deadline_misses = 0;     ///< reported by the executive
+  std::uint32_t deadline_misses = 0;        ///< reported by the executive
   std::uint32_t model_mismatch_frames = 0;  ///< frames of another sensor or return mode
 };
 
@@ -124,7 +124,7 @@ inline constexpr std::size_t kCyclicTaskBudgetBytes = 12288;
 class CyclicTask {
  public:
   CyclicTask() = default;
-  CyclicTask(const CyclicTask&) = delete;  // device-code-ok: deleted function
+  CyclicTask(const CyclicTask&) = delete;             // device-code-ok: deleted function
   CyclicTask& operator=(const CyclicTask&) = delete;  // device-code-ok: deleted function
 
   /// Applies a configuration and a model with its identity (null: none), resets all

@@ -13,9 +13,9 @@
 #ifndef LIDARWX_DECODE_COUNTER_LIST_H
 #define LIDARWX_DECODE_COUNTER_LIST_H
 
-#define LIDARWX_DECODE_COUNTERS(COUNTER, CHECK)                                          \
-  COUNTER(datagrams)        /* every call of process_datagram() */                        \
-  /* Accepted onto the timeline: decoded at once, or held in the reorder window and     \
+#define LIDARWX_DECODE_COUNTERS(COUNTER, CHECK)                                            \
+  COUNTER(datagrams) /* every call of process_datagram() */                                \
+  /* Accepted onto the timeline: decoded at once, or held in the reorder window and        \
      decoded in order by a later call, release_held() or flush(). */                       \
   COUNTER(data_packets)                                                                    \
   COUNTER(position_packets) /* 512-byte telemetry datagrams, ignored */                    \
@@ -32,7 +32,7 @@
   CHECK(dual_pair_mismatch, "dual-return pair azimuths differ")                            \
   /* top-of-hour microseconds >= 3.6e9 */                                                  \
   CHECK(bad_timestamp, "timestamp >= 1 hour")                                              \
-  /* Skipped off the timeline: a duplicate, a packet older than the last decoded one or   \
+  /* Skipped off the timeline: a duplicate, a packet older than the last decoded one or    \
      beyond kMaxForwardGapUs, including the first kResyncPackets - 1 of a new timeline. */ \
   COUNTER(timestamp_regressions)                                                           \
   COUNTER(awaiting_detection) /* skipped while the sensor model is undecided */            \
@@ -41,10 +41,10 @@
   COUNTER(frames)                                                                          \
   COUNTER(incomplete_frames)                                                               \
   COUNTER(overlong_frames)                                                                 \
-  COUNTER(points_refused)     /* the caller's point buffer was full */                     \
-  COUNTER(timeline_resyncs)   /* sustained timestamp jumps: a fresh timeline begun */      \
-  COUNTER(reordered_packets)  /* late packets accepted inside the reorder window */        \
-  /* Data packets whose product byte (offset 1205) names no sensor (e.g. 0x00, 0xFF):     \
+  COUNTER(points_refused)    /* the caller's point buffer was full */                      \
+  COUNTER(timeline_resyncs)  /* sustained timestamp jumps: a fresh timeline begun */       \
+  COUNTER(reordered_packets) /* late packets accepted inside the reorder window */         \
+  /* Data packets whose product byte (offset 1205) names no sensor (e.g. 0x00, 0xFF):      \
      still decoded as the configured sensor, or as the one their packet timing shows. */   \
   COUNTER(unknown_product)                                                                 \
   /* 512 bytes, but not laid out as a position packet: malformed, skipped */               \

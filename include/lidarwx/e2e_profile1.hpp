@@ -38,8 +38,8 @@ inline constexpr std::uint8_t kCrc8J1850FinalXor = 0xFFU;
 /// AUTOSAR Crc_CalculateCRC8. With is_first_call true, start_value is ignored and the
 /// standard initial value is used; otherwise start_value is the result of the previous call.
 /// A null pointer is allowed only with length 0.
-std::uint8_t crc8_sae_j1850(const std::uint8_t* data, std::size_t length,
-                            std::uint8_t start_value, bool is_first_call);
+std::uint8_t crc8_sae_j1850(const std::uint8_t* data, std::size_t length, std::uint8_t start_value,
+                            bool is_first_call);
 
 enum class E2eDataIdMode : std::uint8_t { both = 0, alt = 1, low = 2, nibble = 3 };
 
@@ -51,9 +51,9 @@ inline constexpr std::uint8_t kE2eP1MaxDataLength = 8;
 struct E2eProfile1Config {
   std::uint16_t data_id = 0;
   E2eDataIdMode data_id_mode = E2eDataIdMode::both;
-  std::uint8_t data_length_bytes = 8;           ///< 2..8
-  std::uint16_t crc_offset_bits = 0;            ///< multiple of 8, inside the payload
-  std::uint16_t counter_offset_bits = 8;        ///< multiple of 4, not in the CRC byte
+  std::uint8_t data_length_bytes = 8;             ///< 2..8
+  std::uint16_t crc_offset_bits = 0;              ///< multiple of 8, inside the payload
+  std::uint16_t counter_offset_bits = 8;          ///< multiple of 4, not in the CRC byte
   std::uint16_t data_id_nibble_offset_bits = 12;  ///< nibble mode only; multiple of 4
   /// Receiver: largest accepted counter step (1 = no frame may be lost). 1..14.
   std::uint8_t max_delta_counter = 1;

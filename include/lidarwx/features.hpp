@@ -35,37 +35,37 @@ enum class Feature : std::uint8_t {
   eig_x,           ///< m^2, covariance eigenvalue attached to x
   eig_y,           ///< m^2, attached to y
   eig_z,           ///< m^2, attached to z
-  iso1_r0_i0,  ///< sqrt(count): isolated strongest returns, < 2 m, intensity 0
-  iso1_r0_i1,  ///< sqrt(count): isolated strongest returns, < 2 m, intensity 1..2
-  iso1_r0_i2,  ///< sqrt(count): isolated strongest returns, < 2 m, intensity >= 3
-  iso1_r1_i0,  ///< sqrt(count): isolated strongest returns, 2..4 m, intensity 0
-  iso1_r1_i1,  ///< sqrt(count): isolated strongest returns, 2..4 m, intensity 1..2
-  iso1_r1_i2,  ///< sqrt(count): isolated strongest returns, 2..4 m, intensity >= 3
-  iso1_r2_i0,  ///< sqrt(count): isolated strongest returns, >= 4 m, intensity 0
-  iso1_r2_i1,  ///< sqrt(count): isolated strongest returns, >= 4 m, intensity 1..2
-  iso1_r2_i2,  ///< sqrt(count): isolated strongest returns, >= 4 m, intensity >= 3
-  iso2_r0_i0,  ///< sqrt(count): isolated differing last returns (dual), < 2 m, intensity 0
-  iso2_r0_i1,  ///< sqrt(count): isolated differing last returns (dual), < 2 m, intensity 1..2
-  iso2_r0_i2,  ///< sqrt(count): isolated differing last returns (dual), < 2 m, intensity >= 3
-  iso2_r1_i0,  ///< sqrt(count): isolated differing last returns (dual), 2..4 m, intensity 0
-  iso2_r1_i1,  ///< sqrt(count): isolated differing last returns (dual), 2..4 m, intensity 1..2
-  iso2_r1_i2,  ///< sqrt(count): isolated differing last returns (dual), 2..4 m, intensity >= 3
-  iso2_r2_i0,  ///< sqrt(count): isolated differing last returns (dual), >= 4 m, intensity 0
-  iso2_r2_i1,  ///< sqrt(count): isolated differing last returns (dual), >= 4 m, intensity 1..2
-  iso2_r2_i2,  ///< sqrt(count): isolated differing last returns (dual), >= 4 m, intensity >= 3
+  iso1_r0_i0,      ///< sqrt(count): isolated strongest returns, < 2 m, intensity 0
+  iso1_r0_i1,      ///< sqrt(count): isolated strongest returns, < 2 m, intensity 1..2
+  iso1_r0_i2,      ///< sqrt(count): isolated strongest returns, < 2 m, intensity >= 3
+  iso1_r1_i0,      ///< sqrt(count): isolated strongest returns, 2..4 m, intensity 0
+  iso1_r1_i1,      ///< sqrt(count): isolated strongest returns, 2..4 m, intensity 1..2
+  iso1_r1_i2,      ///< sqrt(count): isolated strongest returns, 2..4 m, intensity >= 3
+  iso1_r2_i0,      ///< sqrt(count): isolated strongest returns, >= 4 m, intensity 0
+  iso1_r2_i1,      ///< sqrt(count): isolated strongest returns, >= 4 m, intensity 1..2
+  iso1_r2_i2,      ///< sqrt(count): isolated strongest returns, >= 4 m, intensity >= 3
+  iso2_r0_i0,      ///< sqrt(count): isolated differing last returns (dual), < 2 m, intensity 0
+  iso2_r0_i1,      ///< sqrt(count): isolated differing last returns (dual), < 2 m, intensity 1..2
+  iso2_r0_i2,      ///< sqrt(count): isolated differing last returns (dual), < 2 m, intensity >= 3
+  iso2_r1_i0,      ///< sqrt(count): isolated differing last returns (dual), 2..4 m, intensity 0
+  iso2_r1_i1,      ///< sqrt(count): isolated differing last returns (dual), 2..4 m, intensity 1..2
+  iso2_r1_i2,      ///< sqrt(count): isolated differing last returns (dual), 2..4 m, intensity >= 3
+  iso2_r2_i0,      ///< sqrt(count): isolated differing last returns (dual), >= 4 m, intensity 0
+  iso2_r2_i1,      ///< sqrt(count): isolated differing last returns (dual), >= 4 m, intensity 1..2
+  iso2_r2_i2,      ///< sqrt(count): isolated differing last returns (dual), >= 4 m, intensity >= 3
   // Version 4: evidence that does not rest on one sensor's intensity calibration.
-  iso1_r0,  ///< sqrt(count): isolated strongest returns < 2 m, any intensity
-  iso1_r1,  ///< sqrt(count): isolated strongest returns 2..4 m, any intensity
-  iso1_r2,  ///< sqrt(count): isolated strongest returns >= 4 m, any intensity
-  iso2_r0,  ///< sqrt(count): isolated differing last returns < 2 m, any intensity
-  iso2_r1,  ///< sqrt(count): isolated differing last returns 2..4 m, any intensity
-  iso2_r2,  ///< sqrt(count): isolated differing last returns >= 4 m, any intensity
-  empty_band0,  ///< share of the revolution's firings without a return, elevation < -8 deg
-  empty_band1,  ///< the same, -8..0 deg
-  empty_band2,  ///< the same, 0..8 deg
-  empty_band3,  ///< the same, >= 8 deg
-  range_p50,    ///< m, median beam range of the revolution's strongest returns (1 m bins)
-  range_p90,    ///< m, 90th percentile of it
+  iso1_r0,        ///< sqrt(count): isolated strongest returns < 2 m, any intensity
+  iso1_r1,        ///< sqrt(count): isolated strongest returns 2..4 m, any intensity
+  iso1_r2,        ///< sqrt(count): isolated strongest returns >= 4 m, any intensity
+  iso2_r0,        ///< sqrt(count): isolated differing last returns < 2 m, any intensity
+  iso2_r1,        ///< sqrt(count): isolated differing last returns 2..4 m, any intensity
+  iso2_r2,        ///< sqrt(count): isolated differing last returns >= 4 m, any intensity
+  empty_band0,    ///< share of the revolution's firings without a return, elevation < -8 deg
+  empty_band1,    ///< the same, -8..0 deg
+  empty_band2,    ///< the same, 0..8 deg
+  empty_band3,    ///< the same, >= 8 deg
+  range_p50,      ///< m, median beam range of the revolution's strongest returns (1 m bins)
+  range_p90,      ///< m, 90th percentile of it
   far_share_20m,  ///< share of the revolution's strongest returns at >= 20 m
   far_share_40m,  ///< share at >= 40 m
   rel_intensity,  ///< ROI mean intensity / the revolution's median intensity at 5..40 m
@@ -82,7 +82,8 @@ inline constexpr std::size_t kFirstRobustFeature = kPaperFeatureCount + kIsolate
 inline constexpr std::size_t kFeatureCount = static_cast<std::size_t>(Feature::rel_intensity) + 1U;
 static_assert(static_cast<std::size_t>(Feature::iso1_r0) == kFirstRobustFeature, "order");
 static_assert(static_cast<std::size_t>(Feature::empty_band0) ==
-                  kFirstRobustFeature + kIsolatedAnyIntensityCount, "order");
+                  kFirstRobustFeature + kIsolatedAnyIntensityCount,
+              "order");
 static_assert(kFeatureCount <= 64, "valid_mask has 64 bits");
 
 /// Column name of a feature, e.g. "mean_r_echo1". Never null.
@@ -107,8 +108,8 @@ struct FeatureVector {
 /// Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations (at most
 /// 12 sweeps; converges quadratically, usually in 4). Only +, -, *, /, sqrt.
 struct SymmetricEigen3 {
-  std::array<double, 3> values{};                    ///< unsorted
-  std::array<std::array<double, 3>, 3> vectors{};    ///< column j is the vector of values[j]
+  std::array<double, 3> values{};                  ///< unsorted
+  std::array<std::array<double, 3>, 3> vectors{};  ///< column j is the vector of values[j]
 };
 SymmetricEigen3 eigen_symmetric3(const std::array<std::array<double, 3>, 3>& matrix);
 

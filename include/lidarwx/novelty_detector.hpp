@@ -38,7 +38,7 @@ namespace lidarwx {
 
 inline constexpr std::size_t kNoveltyClassCount = 3;  ///< one Gaussian per WeatherClass
 inline constexpr std::size_t kNoveltyTriangle = kFeatureCount * (kFeatureCount + 1) / 2;
-inline constexpr std::int32_t kNoveltyYLimitQ16 = 1 << 24;  ///< |y_i| saturates at 256.0
+inline constexpr std::int32_t kNoveltyYLimitQ16 = 1 << 24;     ///< |y_i| saturates at 256.0
 inline constexpr std::int32_t kNoveltyMeanLimitQ16 = 1 << 23;  ///< |m_c| <= 128.0
 
 /// Index of W(i, j), j <= i, in the row-major lower triangle.
@@ -48,8 +48,8 @@ constexpr std::size_t novelty_triangle_index(std::size_t i, std::size_t j) {
 
 /// One class's Gaussian: mean and whitening matrix of the standardised features.
 struct NoveltyGaussian {
-  std::array<std::int32_t, kFeatureCount> mean_q16{};         ///< Q16.16
-  std::array<std::int32_t, kNoveltyTriangle> whiten_q16{};    ///< Q15.16, lower triangle
+  std::array<std::int32_t, kFeatureCount> mean_q16{};       ///< Q16.16
+  std::array<std::int32_t, kNoveltyTriangle> whiten_q16{};  ///< Q15.16, lower triangle
 };
 
 /// The novelty tables of a model (model file block: docs/model-format.md).

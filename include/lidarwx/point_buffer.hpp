@@ -17,7 +17,7 @@ namespace lidarwx {
 
 class PointBufferBase {
  public:
-  PointBufferBase(const PointBufferBase&) = delete;  // device-code-ok: deleted function
+  PointBufferBase(const PointBufferBase&) = delete;             // device-code-ok: deleted function
   PointBufferBase& operator=(const PointBufferBase&) = delete;  // device-code-ok: deleted function
 
   /// Appends a point. Returns Status::buffer_full (and counts it) when no room is left.

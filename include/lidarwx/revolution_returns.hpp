@@ -38,8 +38,8 @@ inline constexpr std::uint16_t kFarBinsM[2] = {20, 40};
 struct RevolutionSummary {
   std::array<std::uint32_t, kElevationBands> firings{};  ///< firings per band
   std::array<std::uint32_t, kElevationBands> empty{};    ///< of them without any return
-  std::uint32_t returns = 0;               ///< firings with a strongest return
-  std::array<std::uint32_t, 2> far{};      ///< of them at >= 20 m and >= 40 m
+  std::uint32_t returns = 0;                             ///< firings with a strongest return
+  std::array<std::uint32_t, 2> far{};                    ///< of them at >= 20 m and >= 40 m
   /// Range percentiles (nearest rank) as the range bin index (m, lower edge); valid when
   /// returns > 0.
   std::uint16_t range_p50_bin = 0;
@@ -58,7 +58,8 @@ struct RevolutionSummary {
 /// distance, which the static_assert below checks at compile time.
 constexpr std::uint32_t range_bin(std::uint32_t distance_raw) {
   constexpr unsigned kShift = 26;
-  constexpr std::uint64_t kMultiplier = ((std::uint64_t{1} << kShift) + kRangeBinRaw - 1U) / kRangeBinRaw;
+  constexpr std::uint64_t kMultiplier =
+      ((std::uint64_t{1} << kShift) + kRangeBinRaw - 1U) / kRangeBinRaw;
   return static_cast<std::uint32_t>((std::uint64_t{distance_raw} * kMultiplier) >> kShift);
 }
 

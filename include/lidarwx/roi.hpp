@@ -75,10 +75,10 @@ class RoiPrefilter {
 /// n < 2^19. |coordinate| <= 131070 mm + 12 mm < 2^17.001, so every sum of squares or
 /// products stays below 2^19 * 2^34.002 < 2^53.01, far from 2^63.
 struct RoiMoments {
-  std::array<std::uint32_t, 3> count{};          ///< N1, N2, N3
-  std::array<std::uint64_t, 3> sum_range_mm{};   ///< per echo
-  std::int64_t sum_phi_cdeg = 0;                 ///< REP-103 azimuth, (-18000, 18000]
-  std::int64_t sum_theta_cdeg = 0;               ///< elevation
+  std::array<std::uint32_t, 3> count{};         ///< N1, N2, N3
+  std::array<std::uint64_t, 3> sum_range_mm{};  ///< per echo
+  std::int64_t sum_phi_cdeg = 0;                ///< REP-103 azimuth, (-18000, 18000]
+  std::int64_t sum_theta_cdeg = 0;              ///< elevation
   std::uint64_t sum_intensity = 0;
   std::uint64_t sum_intensity_sq = 0;
   std::int64_t sum_x = 0, sum_y = 0, sum_z = 0;

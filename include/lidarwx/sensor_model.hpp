@@ -11,8 +11,8 @@ namespace lidarwx {
 
 enum class SensorModel : std::uint8_t {
   unknown = 0,
-  vlp16,       ///< VLP-16 / Puck LITE: +-15 deg in 2 deg steps
-  puck_hires,  ///< Puck Hi-Res: +-10 deg in 1.333 deg steps
+  vlp16,        ///< VLP-16 / Puck LITE: +-15 deg in 2 deg steps
+  puck_hires,   ///< Puck Hi-Res: +-10 deg in 1.333 deg steps
   hdl32e,       ///< recognised by detection only; its data is not decoded
   unsupported,  ///< another Velodyne product byte (VLP-32, VLS-128...): not decoded
 };
@@ -44,8 +44,7 @@ constexpr LaserGeometry make_geometry(const std::array<double, vlp16::kLasers>& 
   for (std::size_t k = 0; k < vlp16::kLasers; ++k) {
     const double e = elevation_deg[k];
     const double cdeg = e * 100.0;
-    g.elevation_cdeg[k] =
-        static_cast<std::int16_t>(cdeg >= 0.0 ? cdeg + 0.5 : cdeg - 0.5);
+    g.elevation_cdeg[k] = static_cast<std::int16_t>(cdeg >= 0.0 ? cdeg + 0.5 : cdeg - 0.5);
     constexpr double kPi = 3.14159265358979323846264338327950288;
     const double rad = e * kPi / 180.0;
     const double c = taylor_cos(rad);

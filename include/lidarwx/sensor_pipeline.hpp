@@ -85,18 +85,18 @@ struct DecodeCounters {
 std::uint32_t malformed_datagrams(const DecodeCounters& counters);
 
 struct FrameInfo {
-  std::uint32_t index = 0;            ///< 0, 1, 2 ... in emission order
-  std::int64_t start_time_us = 0;     ///< first packet, resolved against the host time
-  std::int64_t end_time_us = 0;       ///< last packet
+  std::uint32_t index = 0;         ///< 0, 1, 2 ... in emission order
+  std::int64_t start_time_us = 0;  ///< first packet, resolved against the host time
+  std::int64_t end_time_us = 0;    ///< last packet
   std::uint32_t packets = 0;
   std::uint32_t missing_packets = 0;  ///< inferred from timestamp gaps inside the frame
   std::uint32_t coverage_cdeg = 0;    ///< azimuth swept without gaps, 0..36000
   bool begun_at_cut = false;          ///< false for the first, partial revolution
   /// Holds packets of two timelines (a resync happened inside it): never complete.
   bool spans_timelines = false;
-  bool ended_at_cut = false;          ///< false when flushed or forced
-  bool overlong = false;              ///< closed by max_packets_per_frame
-  bool complete = false;              ///< both cuts seen, full coverage, nothing missing
+  bool ended_at_cut = false;  ///< false when flushed or forced
+  bool overlong = false;      ///< closed by max_packets_per_frame
+  bool complete = false;      ///< both cuts seen, full coverage, nothing missing
   SensorModel sensor = SensorModel::unknown;
   vlp16::ReturnMode return_mode = vlp16::ReturnMode::strongest;
 };
@@ -131,7 +131,7 @@ inline constexpr std::size_t kSensorPipelineBudgetBytes = 16384;
 class SensorPipeline {
  public:
   SensorPipeline() = default;
-  SensorPipeline(const SensorPipeline&) = delete;  // device-code-ok: deleted function
+  SensorPipeline(const SensorPipeline&) = delete;             // device-code-ok: deleted function
   SensorPipeline& operator=(const SensorPipeline&) = delete;  // device-code-ok: deleted function
 
   /// Applies a configuration and resets all state and counters.
@@ -143,8 +143,7 @@ class SensorPipeline {
   /// full geometry for every return; refused points are counted).
   /// Time: O(384). Never fails: faults are counted in counters().
   DatagramOutcome process_datagram(const std::uint8_t* data, std::size_t size,
-                                   std::int64_t host_time_us,
-                                   PointBufferBase* points = nullptr);
+                                   std::int64_t host_time_us, PointBufferBase* points = nullptr);
 
   /// End of stream: decodes the packets held in the reorder window, then closes the open
   /// (partial) frame and forgets the timeline. Returns the frames it completed, 0..2 (read
@@ -224,8 +223,8 @@ class SensorPipeline {
   FrameInfo frame_{};
   bool frame_open_ = false;
   bool have_sequence_ = false;
-  std::uint32_t previous_rel_cdeg_ = 0;  ///< azimuth of the last group relative to the cut
-  bool have_packet_ = false;               ///< previous_timestamp_us_ is set (decode side)
+  std::uint32_t previous_rel_cdeg_ = 0;      ///< azimuth of the last group relative to the cut
+  bool have_packet_ = false;                 ///< previous_timestamp_us_ is set (decode side)
   std::uint32_t previous_timestamp_us_ = 0;  ///< last decoded packet
   std::uint32_t decoded_timeline_ = 0;       ///< timeline of the last decoded packet
   std::int64_t packet_time_us_ = 0;
@@ -234,17 +233,17 @@ class SensorPipeline {
   // Timeline of arriving packets. Stamps in (floor_us_, newest_us_ + kMaxForwardGapUs]
   // are on it; anything else is off it and may be the start of a new one.
   bool have_timeline_ = false;
-  std::uint32_t timeline_ = 0;        ///< incremented at each resync; orders the window
-  std::uint32_t newest_us_ = 0;       ///< newest stamp accepted on the timeline
-  std::uint32_t floor_us_ = 0;        ///< newest stamp decoded (or skipped) on it
-  std::uint8_t candidates_ = 0;       ///< consecutive consistent packets off the timeline
-  std::uint32_t candidate_us_ = 0;    ///< stamp of the last of them
+  std::uint32_t timeline_ = 0;      ///< incremented at each resync; orders the window
+  std::uint32_t newest_us_ = 0;     ///< newest stamp accepted on the timeline
+  std::uint32_t floor_us_ = 0;      ///< newest stamp decoded (or skipped) on it
+  std::uint8_t candidates_ = 0;     ///< consecutive consistent packets off the timeline
+  std::uint32_t candidate_us_ = 0;  ///< stamp of the last of them
 
   // Reorder window: held_order_[0..held_count_) index held_, oldest (timeline, stamp) first.
   std::array<HeldPacket, kMaxReorderDepth> held_{};
   std::array<std::uint8_t, kMaxReorderDepth> held_order_{};
   std::uint8_t held_count_ = 0;
-  bool decoded_now_ = false;  ///< a packet was decoded in this call
+  bool decoded_now_ = false;   ///< a packet was decoded in this call
   bool seam_pending_ = false;  ///< a fresh timeline began; its first group not yet placed
 
   // Output of the current call.

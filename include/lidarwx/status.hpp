@@ -9,11 +9,11 @@
 
 namespace lidarwx {
 
-enum class [[nodiscard]] Status : std::uint8_t {
-  ok = 0,
-  invalid_argument,  ///< a configuration value is out of its documented range
-  buffer_full,       ///< a fixed-capacity container refused an element (also counted)
-  unsupported,       ///< valid input the library does not handle (e.g. HDL-32E data)
+enum class [[nodiscard]] Status : std::uint8_t{
+    ok = 0,
+    invalid_argument,  ///< a configuration value is out of its documented range
+    buffer_full,       ///< a fixed-capacity container refused an element (also counted)
+    unsupported,       ///< valid input the library does not handle (e.g. HDL-32E data)
 };
 
 /// Human-readable name of a status, for logs. Never returns null.

@@ -21,11 +21,11 @@ namespace lidarwx::vlp16 {
 /// Outcome of checking one datagram. Everything but `ok` is counted and the packet skipped.
 /// ok, or why a datagram is refused: the CHECK entries of decode_counter_list.h, in order
 /// (each is counted in the DecodeCounters field of the same name).
-enum class [[nodiscard]] PacketCheck : std::uint8_t {
-  ok = 0,
+enum class [[nodiscard]] PacketCheck : std::uint8_t{
+    ok = 0,
 #define LIDARWX_IGNORE(name)
 #define LIDARWX_CHECK_ENUMERATOR(name, text) name,
-  LIDARWX_DECODE_COUNTERS(LIDARWX_IGNORE, LIDARWX_CHECK_ENUMERATOR)
+    LIDARWX_DECODE_COUNTERS(LIDARWX_IGNORE, LIDARWX_CHECK_ENUMERATOR)
 #undef LIDARWX_CHECK_ENUMERATOR
 #undef LIDARWX_IGNORE
 };

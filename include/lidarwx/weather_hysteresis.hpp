@@ -76,9 +76,7 @@ class WeatherHysteresis {
   /// The reported class; clear (meaningless) while has_class() is false.
   WeatherClass reported() const { return reported_; }
   /// Evidence counter of a class (0 for the reported class, once there is one).
-  std::uint8_t evidence(WeatherClass cls) const {
-    return counters_[static_cast<std::size_t>(cls)];
-  }
+  std::uint8_t evidence(WeatherClass cls) const { return counters_[static_cast<std::size_t>(cls)]; }
 
  private:
   void decay_all_except(std::size_t keep);

@@ -1,11 +1,12 @@
 // Device-side fixed-point linear weather model: clear / rain / fog from the kFeatureCount
-// features of one frame, a calibrated confidence, and optional regression heads (MOR in fog, rain rate
-// in rain). The weights are trained on the host (liblinear, one-vs-rest); this file only
+// features of one frame, a calibrated confidence, and optional regression heads (MOR in fog, rain
+// rate in rain). The weights are trained on the host (liblinear, one-vs-rest); this file only
 // evaluates them. Byte layout of a model file: docs/model-format.md.
 //
 // Pipeline: FeatureVector (double) --quantize_features--> QuantizedFeatures (int32)
 //           --classify--> WeatherDecision. quantize_features() is the only double -> fixed
-//           step; classify() is integer only. No heap, no exceptions, O(kFeatureCount * 5) per frame.
+//           step; classify() is integer only. No heap, no exceptions, O(kFeatureCount * 5) per
+//           frame.
 //
 // Scaling and overflow behaviour (all shifts are rounding shifts, round half up:
 // (v >> s) + ((v >> (s - 1)) & 1); >> of a negative value is arithmetic, as on every
@@ -66,9 +67,9 @@ inline constexpr std::size_t kReportedClassCount = kClassCount + 1;  ///< with n
 static_assert(kNoveltyClassCount == kClassCount, "one novelty Gaussian per class");
 const char* to_string(WeatherClass cls);
 
-inline constexpr int kWeightFracBits = 16;               ///< weights, biases: Q15.16
-inline constexpr int kZFracBits = 16;                    ///< standardised features: Q16.16
-inline constexpr std::int32_t kZLimitQ16 = 1 << 23;      ///< |z| saturates at 128.0
+inline constexpr int kWeightFracBits = 16;           ///< weights, biases: Q15.16
+inline constexpr int kZFracBits = 16;                ///< standardised features: Q16.16
+inline constexpr std::int32_t kZLimitQ16 = 1 << 23;  ///< |z| saturates at 128.0
 inline constexpr int kScoreFracBits = kWeightFracBits + kZFracBits;  ///< scores: Q32.32
 inline constexpr int kMinFeatureExponent = -32;
 inline constexpr int kMaxFeatureExponent = 32;
@@ -77,11 +78,11 @@ inline constexpr std::int32_t kMaxLog2MorQ16 = 20 << 16;  ///< MOR <= 2^20 m
 
 /// Standardisation of one feature (formats: see the header comment).
 struct FeatureScaling {
-  std::int8_t exponent = 0;   ///< e_f: x_q = round(x * 2^e_f)
-  std::uint8_t shift = 16;    ///< shift_f of the scale product, 0..62
-  std::int32_t mean_q = 0;    ///< mu_f in the x_q format
-  std::int32_t scale_q = 0;   ///< round(s_f * 2^(16 - e_f + shift_f))
-  std::int32_t fill_q = 0;    ///< x_q used for an invalid feature (e.g. the training mean)
+  std::int8_t exponent = 0;  ///< e_f: x_q = round(x * 2^e_f)
+  std::uint8_t shift = 16;   ///< shift_f of the scale product, 0..62
+  std::int32_t mean_q = 0;   ///< mu_f in the x_q format
+  std::int32_t scale_q = 0;  ///< round(s_f * 2^(16 - e_f + shift_f))
+  std::int32_t fill_q = 0;   ///< x_q used for an invalid feature (e.g. the training mean)
 };
 
 /// One linear output: acc = bias + w . z in Q32.32.
@@ -113,10 +114,10 @@ struct LinearWeatherModel {
   std::array<LinearHead, kClassCount> classes{};            ///< indexed by WeatherClass
   std::array<std::int32_t, kClassCount> calibration_q16{};  ///< log2(e) / T_c, Q15.16
   std::uint8_t regression_heads = 0;  ///< kHeadLog2Mor | kHeadRainRate | kHeadIntervals
-  LinearHead log2_mor{};   ///< log2(MOR / 1 m), evaluated when the class is fog
-  LinearHead rain_rate{};  ///< mm/h, evaluated when the class is rain
-  RegressionIntervals intervals{};  ///< used when regression_heads has kHeadIntervals
-  NoveltyModel novelty{};  ///< whether a frame is assessable at all
+  LinearHead log2_mor{};              ///< log2(MOR / 1 m), evaluated when the class is fog
+  LinearHead rain_rate{};             ///< mm/h, evaluated when the class is rain
+  RegressionIntervals intervals{};    ///< used when regression_heads has kHeadIntervals
+  NoveltyModel novelty{};             ///< whether a frame is assessable at all
 };
 
 /// True when every exponent, shift and head flag lies in its documented range.
@@ -161,8 +162,7 @@ struct WeatherDecision {
 };
 
 /// Standardised feature f in Q16.16 (saturated; *saturated incremented when it was).
-std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling,
-                         std::uint8_t* saturated);
+std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling, std::uint8_t* saturated);
 
 /// Integer-only evaluation of the model, with the novelty checks (novelty_detector.hpp).
 /// Time: O(kFeatureCount * 5) plus the novelty's O(kFeatureCount^2 * 3 / 2), stack only.
@@ -211,19 +211,19 @@ inline constexpr std::size_t kModelCrcSize = 4;
 inline constexpr std::size_t kModelFileSize =
     kModelCoreSize + kModelIntervalBlockSize + kNoveltyBlockSize + kModelCrcSize;
 
-enum class [[nodiscard]] ModelCheck : std::uint8_t {
-  ok = 0,
-  too_short,                 ///< fewer bytes than the header or the format needs
-  too_long,                  ///< bytes after the CRC
-  bad_magic,                 ///< not "LWXM"
-  unsupported_version,       ///< format version other than kModelFormatVersion
-  bad_crc,                   ///< corrupted
-  out_of_range,              ///< CRC good but a table field outside its documented range
-  sensor_mismatch,
-  return_mode_mismatch,
-  roi_mismatch,
-  feature_version_mismatch,  ///< trained on other feature definitions
-  counting_mismatch,         ///< other DualCounting
+enum class [[nodiscard]] ModelCheck : std::uint8_t{
+    ok = 0,
+    too_short,            ///< fewer bytes than the header or the format needs
+    too_long,             ///< bytes after the CRC
+    bad_magic,            ///< not "LWXM"
+    unsupported_version,  ///< format version other than kModelFormatVersion
+    bad_crc,              ///< corrupted
+    out_of_range,         ///< CRC good but a table field outside its documented range
+    sensor_mismatch,
+    return_mode_mismatch,
+    roi_mismatch,
+    feature_version_mismatch,  ///< trained on other feature definitions
+    counting_mismatch,         ///< other DualCounting
 };
 const char* to_string(ModelCheck check);
 

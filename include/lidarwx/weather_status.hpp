@@ -89,11 +89,11 @@ inline constexpr std::uint8_t kMaxQualityWindowFrames = 16;
 
 struct StatusTrackerConfig {
   HysteresisConfig hysteresis{};
-  std::uint8_t smoothing_shift = 2;           ///< alpha = 2^-shift; 0..kMaxSmoothingShift
-  MonotonicUs sensor_timeout_us = 500000;     ///< 5 revolutions at 600 rpm; > 0
-  std::uint8_t quality_window_frames = 8;     ///< 1..kMaxQualityWindowFrames
+  std::uint8_t smoothing_shift = 2;             ///< alpha = 2^-shift; 0..kMaxSmoothingShift
+  MonotonicUs sensor_timeout_us = 500000;       ///< 5 revolutions at 600 rpm; > 0
+  std::uint8_t quality_window_frames = 8;       ///< 1..kMaxQualityWindowFrames
   std::uint8_t degraded_incomplete_frames = 2;  ///< 1..quality_window_frames
-  std::uint16_t degraded_loss_permille = 50;  ///< 0..999
+  std::uint16_t degraded_loss_permille = 50;    ///< 0..999
   /// An incomplete whole revolution is still evidence when at most this permille of its
   /// packets is missing and of its azimuth is uncovered. 0..999; 0: complete frames only.
   /// 20 at 600 rpm: one lost packet per revolution in single-return mode (1 of 76, a
@@ -106,15 +106,16 @@ Status validate(const StatusTrackerConfig& config);
 
 struct WeatherStatus {
   SystemState state = SystemState::init;
-  bool valid = false;  ///< a class (not not_assessable) is established, state valid or degraded_input
+  bool valid =
+      false;  ///< a class (not not_assessable) is established, state valid or degraded_input
   /// The reported weather is not_assessable, state valid or degraded_input (valid false).
   bool not_assessable = false;
   WeatherClass weather = WeatherClass::clear;  ///< meaningful only when valid or not_assessable
-  std::uint16_t confidence_q16 = 0;        ///< smoothed probability of `weather`, Q0.16
-  bool mor_available = false;              ///< valid, fog, and the model has a MOR head
-  std::int32_t mor_m = 0;                  ///< smoothed MOR; 0 when not available
-  bool rain_rate_available = false;        ///< valid, rain, and the model has a rain head
-  std::uint16_t rain_rate_q8 = 0;          ///< smoothed mm/h in Q8.8; 0 when not available
+  std::uint16_t confidence_q16 = 0;            ///< smoothed probability of `weather`, Q0.16
+  bool mor_available = false;                  ///< valid, fog, and the model has a MOR head
+  std::int32_t mor_m = 0;                      ///< smoothed MOR; 0 when not available
+  bool rain_rate_available = false;            ///< valid, rain, and the model has a rain head
+  std::uint16_t rain_rate_q8 = 0;              ///< smoothed mm/h in Q8.8; 0 when not available
   /// 10th..90th percentile intervals: available with their point value when the model has
   /// kHeadIntervals; smoothed like it (low <= point <= high); 0 when not available.
   bool mor_interval_available = false;
@@ -123,9 +124,9 @@ struct WeatherStatus {
   bool rain_interval_available = false;
   std::uint16_t rain_low_q8 = 0;
   std::uint16_t rain_high_q8 = 0;
-  std::uint16_t loss_permille = 0;         ///< packet loss over the quality window
-  std::uint8_t incomplete_in_window = 0;   ///< incomplete frames in the quality window
-  std::uint32_t evidence_frames = 0;       ///< classified frames of evidence, saturating
+  std::uint16_t loss_permille = 0;          ///< packet loss over the quality window
+  std::uint8_t incomplete_in_window = 0;    ///< incomplete frames in the quality window
+  std::uint32_t evidence_frames = 0;        ///< classified frames of evidence, saturating
   std::uint32_t not_assessable_frames = 0;  ///< of them not assessable, saturating
 };
 

@@ -39,20 +39,20 @@ typedef struct lidarwx_sensor {
     double align_double;
     void* align_pointer;
   } storage;
-  uint32_t magic;     /* set by lidarwx_sensor_init, guards against use before init */
-  uint8_t completed;  /* frames completed by the last feed or flush */
+  uint32_t magic;    /* set by lidarwx_sensor_init, guards against use before init */
+  uint8_t completed; /* frames completed by the last feed or flush */
 } lidarwx_sensor_t;
 
 typedef struct lidarwx_frame {
-  uint32_t index;          /* 0, 1, 2 ... in emission order */
-  uint8_t complete;        /* 1: both cuts seen, full coverage, no packet missing */
-  uint32_t coverage_cdeg;  /* azimuth swept without gaps, 0..36000 */
+  uint32_t index;         /* 0, 1, 2 ... in emission order */
+  uint8_t complete;       /* 1: both cuts seen, full coverage, no packet missing */
+  uint32_t coverage_cdeg; /* azimuth swept without gaps, 0..36000 */
   uint32_t packets;
   uint32_t missing_packets;
   int64_t start_time_us;
   int64_t end_time_us;
-  uint64_t valid_mask;     /* bit f set when features[f] is defined */
-  double features[LIDARWX_FEATURE_COUNT];  /* order and units: docs/features.md */
+  uint64_t valid_mask;                    /* bit f set when features[f] is defined */
+  double features[LIDARWX_FEATURE_COUNT]; /* order and units: docs/features.md */
 } lidarwx_frame_t;
 
 /* Data-fault counters: one uint32 per entry of decode_counter_list.h, in its order and

@@ -46,20 +46,20 @@ const lidarwx_model_t* lidarwx_model_vlp16_strongest(void); /* strongest or last
 const lidarwx_model_t* lidarwx_model_vlp16_dual(void);      /* dual return */
 
 typedef struct lidarwx_task_config {
-  uint32_t status_can_id;       /* default 0x5A0 */
-  uint32_t diagnostics_can_id;  /* default 0x5A1 */
-  uint32_t quantities_can_id;   /* default 0x5A2 */
-  uint8_t extended_can_ids;     /* 1: 29-bit identifiers; default 0 */
-  uint16_t status_data_id;      /* E2E Profile 1 Data IDs; defaults 0x05A0, 0x05A1, 0x05A2 */
+  uint32_t status_can_id;      /* default 0x5A0 */
+  uint32_t diagnostics_can_id; /* default 0x5A1 */
+  uint32_t quantities_can_id;  /* default 0x5A2 */
+  uint8_t extended_can_ids;    /* 1: 29-bit identifiers; default 0 */
+  uint16_t status_data_id;     /* E2E Profile 1 Data IDs; defaults 0x05A0, 0x05A1, 0x05A2 */
   uint16_t diagnostics_data_id;
   uint16_t quantities_data_id;
-  int64_t status_cycle_us;      /* default 100000 */
-  int64_t diagnostics_cycle_us; /* one page per cycle; default 100000 */
-  int64_t sensor_timeout_us;    /* no packet for this long: SENSOR_TIMEOUT; default 500000 */
+  int64_t status_cycle_us;          /* default 100000 */
+  int64_t diagnostics_cycle_us;     /* one page per cycle; default 100000 */
+  int64_t sensor_timeout_us;        /* no packet for this long: SENSOR_TIMEOUT; default 500000 */
   uint8_t send_status_at_frame_end; /* 1: status right after each revolution; default 0 */
-  uint8_t reorder_depth;        /* 0..LIDARWX_MAX_REORDER_DEPTH packets; default 2 */
-  uint16_t max_datagrams_per_step; /* polled per step, 1..1024; default 32 */
-  int64_t host_time_offset_us;  /* added to receive times for frame times only; default 0 */
+  uint8_t reorder_depth;            /* 0..LIDARWX_MAX_REORDER_DEPTH packets; default 2 */
+  uint16_t max_datagrams_per_step;  /* polled per step, 1..1024; default 32 */
+  int64_t host_time_offset_us;      /* added to receive times for frame times only; default 0 */
 } lidarwx_task_config_t;
 
 /* Fills *config with the defaults above. */
@@ -77,8 +77,7 @@ int lidarwx_task_init(lidarwx_task_t* task, const lidarwx_task_config_t* config,
 
 /* Hands one UDP payload received at received_us (monotonic) to the task; frames it
  * completes are classified at once, the next step reports and sends. */
-int lidarwx_task_feed(lidarwx_task_t* task, const uint8_t* data, size_t size,
-                      int64_t received_us);
+int lidarwx_task_feed(lidarwx_task_t* task, const uint8_t* data, size_t size, int64_t received_us);
 
 /* One CAN frame: 11- or 29-bit identifier without flag bits. */
 typedef struct lidarwx_can_frame {
@@ -102,10 +101,10 @@ typedef int (*lidarwx_datagram_poll_fn)(void* context, uint8_t* buffer, size_t c
                                         size_t* size, int64_t* received_us);
 
 typedef struct lidarwx_step_report {
-  uint16_t datagrams;         /* polled this step or fed since the last */
+  uint16_t datagrams; /* polled this step or fed since the last */
   uint16_t frames_completed;
   uint16_t frames_classified;
-  uint8_t frames_sent;        /* CAN frames the send callback queued */
+  uint8_t frames_sent; /* CAN frames the send callback queued */
   uint8_t send_busy;
   uint8_t send_failed;
   uint8_t datagram_budget_exhausted; /* polling stopped at max_datagrams_per_step */
@@ -137,17 +136,17 @@ int lidarwx_task_set_fault(lidarwx_task_t* task, int fault);
 
 /* The status the next status frame carries. */
 typedef struct lidarwx_weather_status {
-  uint8_t state;          /* LIDARWX_STATE_* */
-  uint8_t valid;          /* 1: weather is an established class */
-  uint8_t weather;        /* LIDARWX_WEATHER_*; meaningful when valid or NOT_ASSESSABLE */
+  uint8_t state;           /* LIDARWX_STATE_* */
+  uint8_t valid;           /* 1: weather is an established class */
+  uint8_t weather;         /* LIDARWX_WEATHER_*; meaningful when valid or NOT_ASSESSABLE */
   uint16_t confidence_q16; /* smoothed probability of weather, Q0.16 */
   uint8_t mor_available;
-  int32_t mor_m;          /* meteorological optical range, m */
+  int32_t mor_m; /* meteorological optical range, m */
   uint8_t mor_interval_available;
-  int32_t mor_low_m;      /* 10th..90th percentile interval */
+  int32_t mor_low_m; /* 10th..90th percentile interval */
   int32_t mor_high_m;
   uint8_t rain_rate_available;
-  uint16_t rain_rate_q8;  /* mm/h, Q8.8 */
+  uint16_t rain_rate_q8; /* mm/h, Q8.8 */
   uint8_t rain_interval_available;
   uint16_t rain_low_q8;
   uint16_t rain_high_q8;
@@ -158,10 +157,9 @@ int lidarwx_task_status(const lidarwx_task_t* task, lidarwx_weather_status_t* ou
 
 /* The task's own counters (lidarwx::TaskCounters): monotonic, saturating. */
 typedef struct lidarwx_task_counters {
-  uint32_t steps, datagrams, frames, frames_classified, status_frames_sent,
-      diagnostics_frames_sent, quantities_frames_sent, send_busy, send_failed,
-      frames_superseded, missed_slots, datagram_budget_exhausted, deadline_misses,
-      model_mismatch_frames;
+  uint32_t steps, datagrams, frames, frames_classified, status_frames_sent, diagnostics_frames_sent,
+      quantities_frames_sent, send_busy, send_failed, frames_superseded, missed_slots,
+      datagram_budget_exhausted, deadline_misses, model_mismatch_frames;
 } lidarwx_task_counters_t;
 
 /* Either pointer may be NULL. */
