@@ -2,7 +2,7 @@
 # CMakeLists.txt when LIDARWX_BUILD_BENCHMARKS is on and the build is not cross compiling.
 #
 #   lidarwx_bench_pipeline     Google Benchmark: ns per packet and the ratio to a byte-read floor
-#   lidarwx_callgrind_packets  N packets of one case, for tools/callgrind-per-packet.sh
+#   lidarwx_callgrind_packets  N packets of one case, for tools/scripts/callgrind-per-packet.sh
 #
 # Meaningful numbers need -DCMAKE_BUILD_TYPE=Release (both targets warn otherwise).
 
@@ -17,10 +17,10 @@ endif()
 # packet builder, compiled here by path (it needs only the device library).
 add_library(lidarwx_bench_cases STATIC
   bench_cases.cpp
-  ${PROJECT_SOURCE_DIR}/tests/support/packet_builder.cpp)
+  ${PROJECT_SOURCE_DIR}/tests/device/support/packet_builder.cpp)
 target_include_directories(lidarwx_bench_cases PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/tests)
+  ${PROJECT_SOURCE_DIR}/tests/device)
 target_link_libraries(lidarwx_bench_cases PUBLIC lidarwx_device)
 target_compile_definitions(lidarwx_bench_cases PRIVATE
   LIDARWX_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
@@ -47,7 +47,8 @@ target_link_libraries(lidarwx_bench_weather PRIVATE lidarwx_sim)
 lidarwx_host_flags(lidarwx_bench_weather)
 
 # The daemon's cycle: CyclicTask::step() duration and packet-to-CAN latency at frame end
-# (plain program, prints p50/p99/max). CPU use of the real daemon: tools/bench-daemon.sh.
+# (plain program, prints p50/p99/max). CPU use of the real daemon:
+# tools/scripts/bench-daemon.sh.
 add_executable(lidarwx_bench_cyclic_task bench_cyclic_task.cpp)
 target_link_libraries(lidarwx_bench_cyclic_task PRIVATE lidarwx_bench_cases)
 lidarwx_host_flags(lidarwx_bench_cyclic_task)

@@ -1,5 +1,6 @@
-# Unit, golden and property tests (GoogleTest). Tests that read pcap files need the
-# host platform layer; everything else exercises the device library directly.
+# Unit, golden and property tests (GoogleTest). Device tests (device/) exercise the device
+# library directly; those that read recordings add the host platform layer (libpcap). Host
+# platform tests are in platform/, the host libraries' tests in tools/host/*/tests.
 
 if(LIDARWX_USE_SYSTEM_GTEST)
   find_package(GTest REQUIRED)
@@ -17,73 +18,89 @@ find_path(EIGEN3_INCLUDE_DIR Eigen/Dense PATH_SUFFIXES eigen3 REQUIRED)
 
 set(LIDARWX_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-# Helpers shared by the tests: packet builders and the double-precision references.
-add_library(lidarwx_test_support STATIC
-  support/cyclic_fakes.cpp
-  support/packet_builder.cpp
-  support/pipeline_runner.cpp
-  support/reference_decoder.cpp
-  support/reference_features.cpp)
-target_include_directories(lidarwx_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                           ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(lidarwx_test_support PUBLIC lidarwx_device lidarwx_linux GTest::gtest)
-target_compile_definitions(lidarwx_test_support PUBLIC
+# Device test support (device/support/): packet builders, the double-precision references,
+# the cyclic task's fakes, packets through a pipeline. The device library, GoogleTest and
+# Eigen's headers only: no libpcap, no simulator.
+add_library(lidarwx_device_test_support STATIC
+  device/support/cyclic_fakes.cpp
+  device/support/packet_builder.cpp
+  device/support/pipeline_runner.cpp
+  device/support/reference_decoder.cpp
+  device/support/reference_features.cpp)
+target_include_directories(lidarwx_device_test_support PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/device ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(lidarwx_device_test_support PUBLIC lidarwx_device GTest::gtest)
+target_compile_definitions(lidarwx_device_test_support PUBLIC
   LIDARWX_TEST_DATA_DIR="${LIDARWX_TEST_DATA_DIR}")
 
+# Host test support: recordings (pcap or raw payload files) read by the host platform layer
+# and run through a pipeline (run_recording in support/pipeline_runner.hpp). Links libpcap.
+add_library(lidarwx_host_test_support STATIC platform/recording_runner.cpp)
+target_link_libraries(lidarwx_host_test_support PUBLIC lidarwx_device_test_support lidarwx_linux)
+
 include(GoogleTest)
+# lidarwx_test(name [HOST] sources...): a GoogleTest program on the device test support;
+# HOST adds the host test support (recordings, libpcap).
 function(lidarwx_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE lidarwx_test_support GTest::gtest_main)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "HOST" "" "")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE lidarwx_device_test_support GTest::gtest_main)
+  if(arg_HOST)
+    target_link_libraries(${name} PRIVATE lidarwx_host_test_support)
+  endif()
   lidarwx_host_flags(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# ---- device tests (device/): the device library alone, no libpcap ------------------------
 lidarwx_test(lidarwx_unit_tests
-  test_trig_table.cpp
-  test_point_buffer.cpp
-  test_packet_check.cpp
-  test_decoder.cpp
-  test_encoder.cpp
-  test_frame_assembly.cpp
-  test_timeline_resync.cpp
-  test_sensor_detection.cpp
-  test_time_resolution.cpp
-  test_features.cpp
-  test_isolated_returns.cpp
-  test_revolution_returns.cpp
-  test_accumulator_bounds.cpp
-  test_roi_return_test.cpp
-  test_pipeline_config.cpp
-  test_weather_model.cpp
-  test_novelty_detector.cpp)
+  device/test_trig_table.cpp
+  device/test_point_buffer.cpp
+  device/test_packet_check.cpp
+  device/test_decoder.cpp
+  device/test_encoder.cpp
+  device/test_frame_assembly.cpp
+  device/test_timeline_resync.cpp
+  device/test_time_resolution.cpp
+  device/test_isolated_returns.cpp
+  device/test_revolution_returns.cpp
+  device/test_accumulator_bounds.cpp
+  device/test_roi_return_test.cpp
+  device/test_pipeline_config.cpp
+  device/test_weather_model.cpp
+  device/test_novelty_detector.cpp)
 
 target_link_libraries(lidarwx_unit_tests PRIVATE lidarwx_firmware_shim)  # the C API's window
 
-lidarwx_test(lidarwx_recording_tests
-  test_capture_reader.cpp
-  test_golden_recordings.cpp
-  test_reference_agreement.cpp)
-
-# Weather simulator: physics, scenes, packet round trips.
-file(GLOB LIDARWX_SIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
-if(LIDARWX_SIM_TEST_SOURCES)
-  lidarwx_test(lidarwx_sim_tests ${LIDARWX_SIM_TEST_SOURCES})
-  target_link_libraries(lidarwx_sim_tests PRIVATE lidarwx_sim lidarwx_toml_guard)
-endif()
-
-# Host training and evaluation of the weather model (liblinear).
-file(GLOB LIDARWX_TRAIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/train/*.cpp)
-if(LIDARWX_TRAIN_TEST_SOURCES AND TARGET lidarwx_train)
-  lidarwx_test(lidarwx_train_tests ${LIDARWX_TRAIN_TEST_SOURCES})
-  target_link_libraries(lidarwx_train_tests PRIVATE lidarwx_train)
-endif()
-
-# CAN output: E2E protection, weather status tracking, frames, the cyclic task.
+# CAN output: E2E protection, weather status tracking, frames.
 lidarwx_test(lidarwx_can_tests
-  test_e2e_profile1.cpp
-  test_weather_status.cpp
-  test_can_messages.cpp
-  test_cyclic_task.cpp)
+  device/test_e2e_profile1.cpp
+  device/test_weather_status.cpp
+  device/test_can_messages.cpp)
+
+# Counts heap allocations by replacing operator new and malloc: not in sanitized builds,
+# where AddressSanitizer owns malloc (the plain dev build runs it).
+if(NOT LIDARWX_SANITIZE)
+  lidarwx_test(lidarwx_allocation_tests device/test_no_allocation.cpp)
+endif()
+
+# ---- device code on recordings: the device tests that read tests/data, and the reader ----
+lidarwx_test(lidarwx_recording_tests HOST
+  platform/test_capture_reader.cpp
+  device/test_features.cpp
+  device/test_sensor_detection.cpp
+  device/test_golden_recordings.cpp
+  device/test_reference_agreement.cpp
+  device/test_cyclic_task.cpp)
+
+# ---- host libraries' tests, kept with their library (tools/host/*/tests) ------------------
+add_subdirectory(${PROJECT_SOURCE_DIR}/tools/host/sim/tests
+                 ${PROJECT_BINARY_DIR}/tools/host/sim/tests)
+if(TARGET lidarwx_train)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tools/host/train/tests
+                   ${PROJECT_BINARY_DIR}/tools/host/train/tests)
+endif()
+
 # Host platform I/O: UDP source, CAN sinks, cyclic executive (loopback sockets, no CAN).
 # Host only: under qemu-user these would test its syscall translation (recvmmsg control
 # messages, timerfd, signalfd) more than this code.
@@ -92,6 +109,7 @@ if(NOT CMAKE_CROSSCOMPILING)
     platform/test_udp_packet_source.cpp
     platform/test_can_sinks.cpp
     platform/test_cyclic_executive.cpp)
+  target_include_directories(lidarwx_platform_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(lidarwx_platform_tests PRIVATE lidarwx_linux_io)
 
   # The candump log as its real readers see it: python-can and can-utils' log2asc.
@@ -103,7 +121,8 @@ if(NOT CMAKE_CROSSCOMPILING)
             $<TARGET_FILE:write_candump_log>)
 endif()
 
-# SocketCAN for real: static programs inside a QEMU VM with vcan0 (tools/vm/run-vcan-test.sh).
+# SocketCAN for real: static programs inside a QEMU VM with vcan0
+# (tools/scripts/vm/run-vcan-test.sh).
 # Skipped (exit 77) when qemu-system-x86_64 is missing, unless LIDARWX_VM_REQUIRE=1 (CI).
 # Not in sanitized builds: the programs are static, which AddressSanitizer cannot link.
 if(LIDARWX_STATIC_OK AND NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
@@ -118,7 +137,7 @@ if(LIDARWX_STATIC_OK AND NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MAT
   target_link_libraries(io_latency PRIVATE lidarwx_linux_io Threads::Threads)
   target_link_options(io_latency PRIVATE -static)
   lidarwx_host_flags(io_latency)
-  set(vm_script ${PROJECT_SOURCE_DIR}/tools/vm/run-vcan-test.sh)
+  set(vm_script ${PROJECT_SOURCE_DIR}/tools/scripts/vm/run-vcan-test.sh)
   add_test(NAME vm_socketcan_sink
     COMMAND ${vm_script} --module kernel/net/sched/sch_plug.ko
             $<TARGET_FILE:socketcan_sink_check> -- socketcan_sink_check)
@@ -128,12 +147,6 @@ if(LIDARWX_STATIC_OK AND NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MAT
       [ $rc -eq 77 ] && exit 77; [ $rc -eq 1 ] && grep -qx 'LIDARWX-VM-RESULT: FAIL (exit 3)' <<<\"$out\"" ${vm_script})
   set_tests_properties(vm_socketcan_sink vm_harness_reports_failure PROPERTIES
     SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK qemu_vm)
-endif()
-
-# Counts heap allocations by replacing operator new and malloc: not in sanitized builds,
-# where AddressSanitizer owns malloc (the plain dev build runs it).
-if(NOT LIDARWX_SANITIZE)
-  lidarwx_test(lidarwx_allocation_tests test_no_allocation.cpp)
 endif()
 
 # Every public header compiles on its own.
@@ -200,13 +213,14 @@ if(NOT CMAKE_CROSSCOMPILING)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.cmake)
   # The CAN contract: frames packed by the library decode with docs/lidarwx.dbc (canmatrix)
   # and their E2E CRC is recomputed from the DBC attributes alone.
-  add_executable(lidarwx_can_vectors support/can_vectors.cpp)
+  add_executable(lidarwx_can_vectors device/support/can_vectors.cpp)
   target_link_libraries(lidarwx_can_vectors PRIVATE lidarwx_device)
   lidarwx_host_flags(lidarwx_can_vectors)
   add_test(NAME can_dbc_contract
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/can/test_dbc.py
             $<TARGET_FILE:lidarwx_can_vectors> ${PROJECT_SOURCE_DIR}/docs/lidarwx.dbc)
-  # tools/can_timeline.py (the candump log reader) on random and mutated logs: no traceback.
+  # tools/scripts/can_timeline.py (the candump log reader) on random and mutated logs: no
+  # traceback.
   add_test(NAME can_timeline_random_logs
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/can/test_can_timeline_fuzz.py)
   # The command-line tool: output shape, determinism and error messages.
@@ -220,8 +234,8 @@ if(NOT CMAKE_CROSSCOMPILING)
             $<TARGET_FILE:lidarwx> ${LIDARWX_TEST_DATA_DIR} ${PROJECT_SOURCE_DIR})
   if(TARGET lidarwx_train)
     add_test(NAME models_regenerate_byte_for_byte
-      COMMAND ${PROJECT_SOURCE_DIR}/tools/regenerate-models.sh --check $<TARGET_FILE:lidarwx>
-              ${CMAKE_CURRENT_BINARY_DIR}/regenerated_models)
+      COMMAND ${PROJECT_SOURCE_DIR}/tools/scripts/regenerate-models.sh --check
+              $<TARGET_FILE:lidarwx> ${CMAKE_CURRENT_BINARY_DIR}/regenerated_models)
     # 651 s in one CI run, 1,256 s in a later one on the same kind of machine (the dual
     # training is single-threaded and shares the cores with the rest of the suite).
     set_tests_properties(models_regenerate_byte_for_byte PROPERTIES TIMEOUT 2700)
@@ -283,7 +297,7 @@ if(LIDARWX_STATIC_OK AND NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MAT
   target_link_options(can_status_reader PRIVATE -static)
   lidarwx_host_flags(can_status_reader)
   add_test(NAME vm_daemon_vcan
-    COMMAND ${PROJECT_SOURCE_DIR}/tools/vm/run-vcan-test.sh
+    COMMAND ${PROJECT_SOURCE_DIR}/tools/scripts/vm/run-vcan-test.sh
             $<TARGET_FILE:lidarwxd_static> $<TARGET_FILE:udp_payload_sender>
             $<TARGET_FILE:can_status_reader> ${CMAKE_CURRENT_SOURCE_DIR}/vm/daemon_vcan.sh
             ${LIDARWX_TEST_DATA_DIR}/einride_strongest_400pkts.bin

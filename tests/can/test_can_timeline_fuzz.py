@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Random and mutated candump logs into tools/can_timeline.py (the Python reader of the
+"""Random and mutated candump logs into tools/scripts/can_timeline.py (the Python reader of the
 daemon's candump log with the DBC; the project has no C++ candump reader). Whatever the log
 holds, the tool must end with its own exit code and message, never a Python traceback:
   - well-formed lines with random IDs, lengths and payloads (raw values with no name in the
@@ -19,7 +19,7 @@ import tempfile
 import traceback
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-TOOL = os.path.join(HERE, "..", "..", "tools", "can_timeline.py")
+TOOL = os.path.join(HERE, "..", "..", "tools", "scripts", "can_timeline.py")
 sys.path.insert(0, os.path.dirname(TOOL))
 import can_timeline  # noqa: E402
 IDS = [0x5A0, 0x5A1, 0x5A2, 0x5A0, 0x5A1, 0x5A2, 0x123]  # mostly the lidarwx frames

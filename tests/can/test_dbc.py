@@ -17,7 +17,8 @@ import os
 import canmatrix
 import canmatrix.formats
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools",
+                                "scripts"))
 from e2e_dbc import e2e_crc as e2e_expected_crc  # noqa: E402
 
 FAILURES = []

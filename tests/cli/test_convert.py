@@ -22,7 +22,7 @@ results = []
 VLP16_ELEVATION = [-15, 1, -13, 3, -11, 5, -9, 7, -7, 9, -5, 11, -3, 13, -1, 15]
 VLP16_OFFSET = [0.0112, -0.0007, 0.0097, -0.0022, 0.0081, -0.0037, 0.0066, -0.0051, 0.0051,
                 -0.0066, 0.0037, -0.0081, 0.0022, -0.0097, 0.0007, -0.0112]
-TOOLS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools")
+TOOLS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "scripts")
 sys.path.insert(0, TOOLS)
 from hdl32e_to_clouds import HDL32E_ELEVATION, hdl32e_points  # noqa: E402
 
@@ -188,7 +188,7 @@ with tempfile.TemporaryDirectory() as tmp:
               "convert", os.path.join(tmp, "cloud.csv"), "--out", out).stderr)
 
     # A real HDL-32E revolution (252 deg of it), decoded with the HDL-32E's own geometry by
-    # tools/hdl32e_to_clouds.py (the library does not decode HDL-32E data).
+    # tools/scripts/hdl32e_to_clouds.py (the library does not decode HDL-32E data).
     hdl_pcap = os.path.join(DATA, "rustlidar_hdl32e_first120.pcap")
     source = []  # (range, azimuth, elevation, intensity)
     for az, points in hdl32e_points(hdl_pcap):
@@ -248,13 +248,13 @@ with tempfile.TemporaryDirectory() as tmp:
                            clouds, "--partial"], capture_output=True, text=True)
     proc = run("convert", clouds, "--out", out + ".tool.pcap")
     _, tool_rows = decode(out + ".tool.pcap")
-    check("tools/hdl32e_to_clouds.py --partial: one cloud, converting to the same returns",
+    check("tools/scripts/hdl32e_to_clouds.py --partial: one cloud, converting to the same returns",
           tool.returncode == 0 and os.listdir(clouds) == ["000000.csv"] and
           abs(len(tool_rows) - len(rows)) <= len(rows) // 200, (tool.stderr, proc.stderr,
                                                                 len(tool_rows), len(rows)))
     none = subprocess.run([sys.executable, os.path.join(TOOLS, "hdl32e_to_clouds.py"), hdl_pcap,
                            os.path.join(tmp, "hdl_none")], capture_output=True, text=True)
-    check("tools/hdl32e_to_clouds.py without --partial: no complete revolution in 252 deg",
+    check("tools/scripts/hdl32e_to_clouds.py without --partial: no complete revolution in 252 deg",
           none.returncode == 0 and "0 revolutions" in none.stdout, none.stdout + none.stderr)
     cls = run("classify", out)
     check("HDL-32E: classify reads the converted recording",

@@ -30,7 +30,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
+sys.path.insert(0, os.path.join(ROOT, "tools", "scripts"))
 sys.path.insert(0, HERE)
 import can_timeline  # noqa: E402
 import fault_sender as fs  # noqa: E402
@@ -629,7 +629,8 @@ def tcpreplay_prerequisites():
         return "not root (network namespaces need CAP_NET_ADMIN)"
     for tool in ("ip", "tcpreplay", "tcprewrite"):
         if shutil.which(tool) is None:
-            return f"{tool} not found (tools/install-deps.sh installs iproute2 and tcpreplay)"
+            return (f"{tool} not found (tools/scripts/install-deps.sh installs iproute2 and "
+                    "tcpreplay)")
     try:
         VethPair().close()
     except RuntimeError as e:

@@ -2,9 +2,9 @@
 # CPU use of lidarwxd at the dual-return rate: a simulated 10 s dual-return recording
 # (~1508 packets/s) replayed over loopback into the daemon (release build, candump log to
 # a file); utime + stime from /proc/PID/stat over the replay, as percent of one core.
-# Usage: tools/bench-daemon.sh [SECONDS]   (default 10)
+# Usage: tools/scripts/bench-daemon.sh [SECONDS]   (default 10)
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
 seconds="${1:-10}"
 cmake --preset release >/dev/null

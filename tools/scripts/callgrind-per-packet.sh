@@ -2,7 +2,7 @@
 # Instructions per packet of SensorPipeline::process_datagram() (decode + ROI accumulation,
 # no point buffer) under callgrind, per benchmark case (docs/performance.md).
 #
-#   tools/callgrind-per-packet.sh [BUILD_DIR]      default: build/release of this checkout
+#   tools/scripts/callgrind-per-packet.sh [BUILD_DIR]      default: build/release of this checkout
 #
 # Sets: `real` (tests/data/einride_strongest_400pkts.bin, or env LIDARWX_RECORDING),
 # `dense_full`, `dense_roi` (bench/bench_cases.cpp) and `fog_dual`: simulated fog, MOR 30 m,
@@ -22,7 +22,7 @@
 # Takes about 5 s.
 set -euo pipefail
 
-repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build_dir="${1:-${repo_root}/build/release}"
 binary="${build_dir}/bench/lidarwx_callgrind_packets"
 n1="${LIDARWX_CG_N1:-400}"

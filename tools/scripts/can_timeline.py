@@ -24,7 +24,7 @@ import canmatrix  # noqa: E402
 import canmatrix.formats  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULT_DBC = os.path.join(HERE, "..", "docs", "lidarwx.dbc")
+DEFAULT_DBC = os.path.join(HERE, "..", "..", "docs", "lidarwx.dbc")
 sys.path.insert(0, HERE)
 from e2e_dbc import crc8_j1850_p1, e2e_crc  # noqa: E402,F401
 

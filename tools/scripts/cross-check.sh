@@ -2,10 +2,10 @@
 # Cross builds: (a) bare-metal Cortex-M7 device library + firmware shim, with the linked
 # image's footprint; (b) aarch64 Linux, unit tests run under qemu-user through ctest.
 # Needs the cross toolchains and qemu-user already installed (this script installs nothing).
-# Usage: tools/cross-check.sh   (from anywhere; build dirs are under the repo's build/)
+# Usage: tools/scripts/cross-check.sh   (from anywhere; build dirs are under the repo's build/)
 set -euo pipefail
 
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
 jobs="$(nproc 2>/dev/null || echo 2)"
 

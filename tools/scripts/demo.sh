@@ -2,14 +2,14 @@
 # The main job: build lidarwx and its daemon, prepare a recording with simulated weather
 # segments (clear -> fog -> rain -> clear), run lidarwxd on it over UDP exactly as in a
 # vehicle, and print the weather status timeline decoded from the CAN log with the DBC.
-# Usage: tools/demo.sh [--speed X]   (default 2: the 10.5 s recording replays in ~5 s)
+# Usage: tools/scripts/demo.sh [--speed X]   (default 2: the 10.5 s recording replays in ~5 s)
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
 speed=2
 [[ ${1:-} == --speed && -n ${2:-} ]] && speed="$2"
 
-tools/install-deps.sh
+tools/scripts/install-deps.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target lidarwx lidarwxd -j "$(nproc)" >/dev/null
 bin=build/release/tools
@@ -33,7 +33,7 @@ for s in "${segments[@]}"; do
   parts+=("$out")
   seed=$((seed + 1))
 done
-/usr/bin/python3 tools/pcap_concat.py --out "$work/weather.pcap" "${parts[@]}" |
+/usr/bin/python3 tools/scripts/pcap_concat.py --out "$work/weather.pcap" "${parts[@]}" |
   awk -v sp="$speed" '{ n = split($2, p, "/"); sub(/^[0-9]+-/, "", p[n]); sub(/\.pcap$/, "", p[n]);
     printf "  %-5s  recording %5.2f .. %5.2f s  (replayed at speed %s: %5.2f .. %5.2f s)\n",
     p[n], $3, $4, sp, $3 / sp, $4 / sp }'
@@ -61,7 +61,7 @@ echo
 echo "Weather status on CAN (0x5A0 LidarWxStatus, decoded with docs/lidarwx.dbc; time from"
 echo "the replay start; one line per change):"
 echo
-/usr/bin/python3 tools/can_timeline.py "$work/can.log" --t0 "$t0"
+/usr/bin/python3 tools/scripts/can_timeline.py "$work/can.log" --t0 "$t0"
 echo
 echo "The hysteresis (docs/can.md) shapes the delays: Init (no weather) until 3 frames agree on a"
 echo "first class, clear -> fog after 3 frames, fog -> rain after 10, rain -> clear after 30"

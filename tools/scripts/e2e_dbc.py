@@ -1,6 +1,6 @@
 """AUTOSAR E2E Profile 1 check of a lidarwx CAN frame from the DBC alone (docs/can.md):
 the Data ID, its mode and the CRC signal come from the frame's DBC attributes. Written
-independently of the C++ encoder; used by tools/can_timeline.py and tests/can/test_dbc.py.
+independently of the C++ encoder; used by tools/scripts/can_timeline.py and tests/can/test_dbc.py.
 """
 
 

@@ -4,9 +4,9 @@
 # (model files, daemon configurations, dataset specs, frames.csv). New inputs go to a
 # scratch folder, never into the committed corpus. A crash, sanitizer report or leak fails
 # the script.
-# Usage: tools/fuzz.sh [SECONDS_PER_TARGET]   (default 30)
+# Usage: tools/scripts/fuzz.sh [SECONDS_PER_TARGET]   (default 30)
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
 seconds="${1:-30}"
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages the project needs, idempotently: nothing is fetched when
 # everything is already there. Uses sudo when not run as root.
-# Usage: tools/install-deps.sh [--cross]    (--cross adds the Cortex-M7 and aarch64 toolchains)
+# Usage: tools/scripts/install-deps.sh [--cross]
+#   (--cross adds the Cortex-M7 and aarch64 toolchains)
 set -euo pipefail
 
 base=(cmake g++ make pkg-config python3 libpcap-dev libeigen3-dev libcli11-dev
@@ -9,7 +10,7 @@ base=(cmake g++ make pkg-config python3 libpcap-dev libeigen3-dev libcli11-dev
       libtomlplusplus-dev python3-matplotlib liblinear-dev libpng-dev python3-canmatrix)
 # CAN on the host: candump logs read back with python-can and can-utils (log2asc).
 base+=(can-utils python3-can)
-# The vcan VM harness (tools/vm/run-vcan-test.sh): emulator, initramfs shell and packer.
+# The vcan VM harness (tools/scripts/vm/run-vcan-test.sh): emulator, initramfs shell and packer.
 base+=(qemu-system-x86 busybox-static cpio)
 # The fault-injection tests (tests/faults/): tcpreplay into lidarwxd over a veth pair
 # between two network namespaces (ip netns, iproute2).

@@ -3,7 +3,7 @@
 forward direction (the ROI) in every revolution? The measurement behind the default of
 StatusTrackerConfig::evidence_max_loss_permille (docs/can.md, "Hysteresis and latency").
 
-Usage: tools/lossy_frame_eval.py LIDARWX WORKDIR
+Usage: tools/scripts/lossy_frame_eval.py LIDARWX WORKDIR
 Simulates the empty road in clear, fog and rain (dual and strongest return), drops k = 1, 2,
 4 forward packets per revolution, classifies both with the shipped models (`lidarwx
 classify`) and compares the complete frames of the original with the same frames lossy.

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Boxplots of the weather features per condition, like figure 5 of Heinzler et al. 2019.
 
-Usage: tools/plot_features.py DATASET_DIR/dual/frames.csv OUT.png [--split train|test|all]
+Usage: tools/scripts/plot_features.py DATASET_DIR/dual/frames.csv OUT.png [--split train|test|all]
 Reads the frames.csv written by `lidarwx dataset build`; uses complete frames only.
 Run with Debian's /usr/bin/python3 (python3-matplotlib).
 """

@@ -7,7 +7,7 @@ Usage: real_recordings_report.py LIDARWX_BINARY [--models DIR] [--work DIR]
            [--hdl32e PCAP]... [--clouds PATH]... [VLP16_RECORDING...]
 A VLP16_RECORDING (pcap or raw payload file) is classified as recorded, and as dual return
 through `lidarwx simulate --clear`; an --hdl32e recording is decoded by
-tools/hdl32e_to_clouds.py, and --clouds (a file or folder `lidarwx convert` reads) is
+tools/scripts/hdl32e_to_clouds.py, and --clouds (a file or folder `lidarwx convert` reads) is
 converted, both in both return modes.
 --models DIR takes DIR/vlp16_dual.lwxm and DIR/vlp16_strongest.lwxm (default: the shipped
 models compiled into the binary). Exit status 1 when any complete frame is not clear.

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Rebuilds the shipped weather models from the committed dataset spec:
-#   tools/regenerate-models.sh LIDARWX_BINARY OUT_DIR
+#   tools/scripts/regenerate-models.sh LIDARWX_BINARY OUT_DIR
 # writes OUT_DIR/vlp16_dual.lwxm, vlp16_strongest.lwxm and their C++ headers. With --check,
 # compares them byte for byte with models/ and include/lidarwx/models/ and fails on any
 # difference, and checks the fixed-point agreement and the mean IoU goals on the test split
@@ -10,9 +10,10 @@ check=0
 if [[ "${1:-}" == "--check" ]]; then check=1; shift; fi
 bin=$(realpath "$1")
 out=$2
-root=$(cd "$(dirname "$0")/.." && pwd)
+root=$(cd "$(dirname "$0")/../.." && pwd)
 mkdir -p "$out"
-"$bin" dataset build "$root/tools/datasets/weather_v1.toml" --out "$out/dataset" > /dev/null 2>&1
+"$bin" dataset build "$root/tools/data/datasets/weather_v1.toml" --out "$out/dataset" \
+  > /dev/null 2>&1
 # The two trainings are independent: run them side by side (each is single-threaded).
 # The shipped models are still trained on weather_v1 (docs/model-card.md, "Issue 12: why the
 # shipped models are not trained on weather_v2": models trained on v2 call a real clear

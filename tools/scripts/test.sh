@@ -6,12 +6,12 @@
 #  3. libFuzzer runs of every parser of outside bytes under ASan and UBSan;
 #  4. cross builds: Cortex-M7 footprint, aarch64 unit tests under qemu-user;
 #  5. speed and size numbers: callgrind instructions per packet.
-# Usage: tools/test.sh
+# Usage: tools/scripts/test.sh
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
 
-tools/install-deps.sh --cross
+tools/scripts/install-deps.sh --cross
 
 echo "== host build and tests =="
 cmake --preset dev
@@ -26,16 +26,16 @@ ctest --preset asan
 
 echo
 echo "== fuzzing with ASan and UBSan =="
-tools/fuzz.sh 30
+tools/scripts/fuzz.sh 30
 
 echo
-tools/cross-check.sh
+tools/scripts/cross-check.sh
 
 echo
 echo "== instructions per packet (callgrind) =="
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc)" >/dev/null
-tools/callgrind-per-packet.sh build/release
+tools/scripts/callgrind-per-packet.sh build/release
 
 echo
 echo "== simulation speed (multiples of real time, one core) =="
@@ -46,4 +46,4 @@ echo "== daemon cycle: CyclicTask::step duration, packet-to-CAN latency, daemon 
 build/release/bench/lidarwx_bench_cyclic_task 20
 build/release/bench/lidarwx_bench_cyclic_task 10 dense_roi
 build/release/bench/lidarwx_bench_cyclic_task 20 dense_full frame_sync
-tools/bench-daemon.sh 10
+tools/scripts/bench-daemon.sh 10

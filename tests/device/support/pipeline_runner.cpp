@@ -2,8 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include "lidarwx/linux/capture_reader.hpp"
-
 namespace lidarwx::test {
 namespace {
 
@@ -77,19 +75,11 @@ std::string test_data_path(const std::string& name) {
   return std::string(LIDARWX_TEST_DATA_DIR) + "/" + name;
 }
 
-RunOutput run_recording(SensorPipeline& pipeline, const std::string& name, bool collect_points) {
-  RunOutput out;
-  std::vector<host::RecordedDatagram> datagrams;
-  std::string error;
-  if (!host::read_recording(test_data_path(name), host::CaptureOptions{}, &datagrams, &error)) {
-    ADD_FAILURE() << error;
-    return out;
-  }
-  for (const host::RecordedDatagram& d : datagrams) {
-    feed(pipeline, d.bytes.data(), d.bytes.size(), d.host_time_us, collect_points, out);
-  }
-  drain(pipeline, out);
-  return out;
+void feed_datagram(SensorPipeline& pipeline, const std::uint8_t* data, std::size_t size,
+                   std::int64_t host_time, bool collect_points, RunOutput& out) {
+  feed(pipeline, data, size, host_time, collect_points, out);
 }
+
+void drain_pipeline(SensorPipeline& pipeline, RunOutput& out) { drain(pipeline, out); }
 
 }  // namespace lidarwx::test

@@ -19,9 +19,16 @@ RunOutput run_packets(SensorPipeline& pipeline, const std::vector<Packet>& packe
                       bool collect_points = false, bool flush = true);
 
 /// Reads a recording from tests/data (name relative to it) and runs it; fails the
-/// current test (ADD_FAILURE) if the file cannot be read.
+/// current test (ADD_FAILURE) if the file cannot be read. Host test support only
+/// (tests/platform/recording_runner.cpp: the capture reader, libpcap).
 RunOutput run_recording(SensorPipeline& pipeline, const std::string& name,
                         bool collect_points = false);
+
+/// One datagram with its arrival time into the pipeline, and the end of the stream: the
+/// steps of run_packets, for runners of other sources (run_recording).
+void feed_datagram(SensorPipeline& pipeline, const std::uint8_t* data, std::size_t size,
+                   std::int64_t host_time, bool collect_points, RunOutput& out);
+void drain_pipeline(SensorPipeline& pipeline, RunOutput& out);
 
 /// Adds a test failure for every moment that differs (exact comparison).
 void expect_same_moments(const RoiMoments& a, const RoiMoments& b);

@@ -2,7 +2,7 @@
 # Runs statically linked programs inside a small QEMU VM whose Debian kernel has SocketCAN,
 # with vcan0 and lo up (docs/platform-linux.md, /work/shared/docs/qemu-vcan.md).
 #
-# Usage: tools/vm/run-vcan-test.sh [options] FILE... -- COMMAND [ARG...]
+# Usage: tools/scripts/vm/run-vcan-test.sh [options] FILE... -- COMMAND [ARG...]
 #   FILE...         static executables or data files, copied to /opt/test in the VM
 #                   (COMMAND runs there, with /opt/test first on PATH)
 #   --module M      load one more kernel module after the CAN ones; M relative to
@@ -49,7 +49,7 @@ skip_or_fail() {
     echo "run-vcan-test: FAIL: $1 (LIDARWX_VM_REQUIRE=1)" >&2
     exit 1
   fi
-  echo "run-vcan-test: SKIPPED: $1 (tools/install-deps.sh installs it)"
+  echo "run-vcan-test: SKIPPED: $1 (tools/scripts/install-deps.sh installs it)"
   exit 77
 }
 command -v qemu-system-x86_64 >/dev/null || skip_or_fail "qemu-system-x86_64 is not installed (Debian package qemu-system-x86)"

@@ -290,7 +290,7 @@ namespace {
 
 // v1 keeps loading with the default variants; v2 randomises and names every sensor group.
 TEST(Randomisation, TheCommittedSpecsLoad) {
-  const std::string dir = test::test_data_path("../../tools/datasets/");
+  const std::string dir = test::test_data_path("../../tools/data/datasets/");
   DatasetSpec v1;
   DatasetSpec v2;
   std::string error;
