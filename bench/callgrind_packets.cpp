@@ -1,4 +1,4 @@
-// Driver for instruction counts per packet under callgrind (tools/callgrind-per-packet.sh).
+// Driver for instruction counts per packet under callgrind (tools/scripts/callgrind-per-packet.sh).
 //
 //   lidarwx_callgrind_packets CASE N [PREPARED]
 //        CASE = real | dense_full | dense_roi | floor | floor_dense_full | floor_dense_roi

@@ -79,7 +79,7 @@ def main():
     files = [str(pathlib.Path(f).resolve()) for f in sys.argv[4:]]
     tool = shutil.which(name)
     if tool is None:
-        sys.exit(f"{name}: not installed (tools/install-deps.sh installs it)")
+        sys.exit(f"{name}: not installed (tools/scripts/install-deps.sh installs it)")
     run = run_clang_tidy if name == "clang-tidy" else run_cppcheck
     findings, failed, count = run(tool, build_dir, source_dir, files)
     if findings or failed:

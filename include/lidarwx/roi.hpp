@@ -69,7 +69,7 @@ class RoiPrefilter {
 /// Integer moments of the ROI returns of one frame; the paper's 16 features derive from them.
 ///
 /// Overflow bound (checked by static_asserts in sensor_pipeline.cpp and by a worst-case test,
-/// tests/test_accumulator_bounds.cpp):
+/// tests/device/test_accumulator_bounds.cpp):
 /// a frame holds at most kMaxPacketsPerFrameLimit = 1024 packets of 384 records, and each
 /// record is at most one sample (an identical dual pair is two records, two samples), so
 /// n < 2^19. |coordinate| <= 131070 mm + 12 mm < 2^17.001, so every sum of squares or

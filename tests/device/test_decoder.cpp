@@ -1,7 +1,7 @@
 // Decoding of hand-built VLP-16 data packets: coordinates (REP-103, vertical offsets),
 // azimuth interpolation and its wrap, zero and maximal distances, and the dual-return rule
 // of docs/dual-return.md. Every decoded point is also compared with the independent
-// double-precision reference decoder (tests/support/reference_decoder.cpp).
+// double-precision reference decoder (tests/device/support/reference_decoder.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // The library's decoder against the independent double-precision reference decoder
-// (tests/support/reference_decoder.cpp), on every VLP-16 recording in tests/data and on a
+// (tests/device/support/reference_decoder.cpp), on every VLP-16 recording in tests/data and on a
 // synthetic dual-return stream. Per data packet: the same number of points in the same
 // order, identical laser, echo and intensity, and x, y, z within 1 mm for at least 99.9 %
 // of the points (the maximal deviation is printed).

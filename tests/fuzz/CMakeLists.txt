@@ -10,7 +10,7 @@ target_compile_options(fuzz_capture_frames PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_capture_frames PRIVATE -fsanitize=fuzzer)
 
 # Parsers of files the tools read: model files, the daemon configuration, dataset specs,
-# frames.csv. Seed corpora in tests/fuzz/corpus/<target>/ (tools/fuzz.sh).
+# frames.csv. Seed corpora in tests/fuzz/corpus/<target>/ (tools/scripts/fuzz.sh).
 function(lidarwx_fuzzer name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN})

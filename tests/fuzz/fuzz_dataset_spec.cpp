@@ -1,4 +1,4 @@
-// libFuzzer target: arbitrary bytes as a dataset spec (TOML, tools/datasets/*.toml) for
+// libFuzzer target: arbitrary bytes as a dataset spec (TOML, tools/data/datasets/*.toml) for
 // `lidarwx dataset build`. The loader must answer true or false with a message, never crash.
 #include <cstddef>
 #include <cstdint>

@@ -4,7 +4,7 @@
 // percentiles of send -> callback and send -> CAN frame queued.
 // Usage: io_latency [--packets N] [--period-us P] [--fifo PRIO] [--can IFACE]
 //   without --can the frames go to a sink that only counts them.
-// Statically linked, so it also runs in the VM (tools/vm/run-vcan-test.sh).
+// Statically linked, so it also runs in the VM (tools/scripts/vm/run-vcan-test.sh).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>

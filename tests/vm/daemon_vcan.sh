@@ -1,4 +1,4 @@
-# Inside the VM (tools/vm/run-vcan-test.sh): the static daemon sends to vcan0, fed by a
+# Inside the VM (tools/scripts/vm/run-vcan-test.sh): the static daemon sends to vcan0, fed by a
 # static UDP sender at the single-return rate; a static reader checks the status frames.
 # Then vcan0 goes down for a second: the CAN output fails (ENETDOWN), the candump log beside
 # it goes on and carries diagnostics page 5 OutputFaults bit 0; one line when it starts

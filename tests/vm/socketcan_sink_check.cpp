@@ -1,5 +1,5 @@
 // SocketCanSink against the real kernel CAN stack, inside the QEMU VM (vcan0 up, the
-// sch_plug module loaded): run by tools/vm/run-vcan-test.sh, linked statically.
+// sch_plug module loaded): run by tools/scripts/vm/run-vcan-test.sh, linked statically.
 //  1. frames sent by the sink arrive at a second raw socket with their IDs and data;
 //  2. invalid frames fail without reaching the bus;
 //  3. error messages (bus-off, restarted, error passive) are counted, data frames are not;

@@ -21,7 +21,8 @@ Command add_dataset_command(CLI::App& app) {
   CLI::App* build = dataset->add_subcommand(
       "build", "Simulate every source x condition x return mode of SPEC into DIR "
                "(DIR/<mode>/frames.csv holds the features and labels of every frame)");
-  build->add_option("SPEC", a->spec, "Dataset spec (TOML), e.g. tools/datasets/weather_v1.toml")
+  build->add_option("SPEC", a->spec,
+                    "Dataset spec (TOML), e.g. tools/data/datasets/weather_v1.toml")
       ->required();
   build->add_option("--out", a->out, "Output folder")->required();
   return [a, build]() {
