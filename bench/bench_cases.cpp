@@ -247,7 +247,7 @@ SetStats describe(const PacketSet& set) {
   for (const Packet& p : set.packets) {
     vlp16::PacketLayout layout{};
     if (vlp16::check_data_packet(p.data(), p.size(), config.return_mode, config.max_step_cdeg,
-                                 &layout) != vlp16::PacketCheck::ok) {
+                                 layout) != vlp16::PacketCheck::ok) {
       stats.rejected_packets += 1;
       continue;
     }

@@ -37,15 +37,15 @@ class MemorySource final : public PacketSource {
   MemorySource(const std::vector<bench::Packet>& p, std::int64_t period_ns)
       : packets_(p), period_ns_(period_ns) {}
   void advance_to(MonotonicUs now) { now_ = now; }
-  bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
-            MonotonicUs* receive_time_us) override {
+  bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t& size,
+            MonotonicUs& receive_time_us) override {
     const MonotonicUs t = static_cast<MonotonicUs>(next_) * period_ns_ / 1000;  // us
     if (next_ >= packets_.size() || t > now_ || capacity < vlp16::kDataPacketSize) {
       return false;
     }
     std::memcpy(buffer, packets_[next_].data(), vlp16::kDataPacketSize);
-    *size = vlp16::kDataPacketSize;
-    *receive_time_us = t;
+    size = vlp16::kDataPacketSize;
+    receive_time_us = t;
     last_receive_us_ = t;
     ++next_;
     return true;

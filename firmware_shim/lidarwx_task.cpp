@@ -85,9 +85,9 @@ class CallbackSource final : public lidarwx::PacketSource {
  public:
   CallbackSource(lidarwx_datagram_poll_fn poll_fn, void* context)
       : poll_(poll_fn), context_(context) {}
-  bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
-            MonotonicUs* receive_time_us) override {
-    return poll_ != nullptr && poll_(context_, buffer, capacity, size, receive_time_us) == 1;
+  bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t& size,
+            MonotonicUs& receive_time_us) override {
+    return poll_ != nullptr && poll_(context_, buffer, capacity, &size, &receive_time_us) == 1;
   }
 
  private:

@@ -192,8 +192,8 @@ void CanMessageEncoder::reset() {
 }
 
 Status CanMessageEncoder::encode_quantities(const CanOutputConfig& config,
-                                            const WeatherStatus& status, CanFrame* out) {
-  if (out == nullptr || validate(config) != Status::ok) {
+                                            const WeatherStatus& status, CanFrame& out) {
+  if (validate(config) != Status::ok) {
     return Status::invalid_argument;
   }
   const QuantitySignals q = quantity_signals(status);
@@ -210,13 +210,13 @@ Status CanMessageEncoder::encode_quantities(const CanOutputConfig& config,
   if (quantities_sender_.protect(quantities_e2e_config(config), frame.data.data()) != Status::ok) {
     return Status::invalid_argument;
   }
-  *out = frame;
+  out = frame;
   return Status::ok;
 }
 
 Status CanMessageEncoder::encode_status(const CanOutputConfig& config, const WeatherStatus& status,
-                                        CanFrame* out) {
-  if (out == nullptr || validate(config) != Status::ok) {
+                                        CanFrame& out) {
+  if (validate(config) != Status::ok) {
     return Status::invalid_argument;
   }
   const StatusSignals s = status_signals(status);
@@ -235,12 +235,12 @@ Status CanMessageEncoder::encode_status(const CanOutputConfig& config, const Wea
   if (status_sender_.protect(status_e2e_config(config), frame.data.data()) != Status::ok) {
     return Status::invalid_argument;
   }
-  *out = frame;
+  out = frame;
   return Status::ok;
 }
 
 Status CanMessageEncoder::encode_diagnostics(const CanOutputConfig& config,
-                                             const DiagnosticCounters& counters, CanFrame* out) {
+                                             const DiagnosticCounters& counters, CanFrame& out) {
   const Status result =
       encode_diagnostics_page(config, counters, static_cast<DiagPage>(next_page_), out);
   if (result == Status::ok) {
@@ -251,9 +251,8 @@ Status CanMessageEncoder::encode_diagnostics(const CanOutputConfig& config,
 
 Status CanMessageEncoder::encode_diagnostics_page(const CanOutputConfig& config,
                                                   const DiagnosticCounters& counters, DiagPage page,
-                                                  CanFrame* out) {
-  if (out == nullptr || validate(config) != Status::ok ||
-      static_cast<std::uint8_t>(page) >= kDiagPageCount) {
+                                                  CanFrame& out) {
+  if (validate(config) != Status::ok || static_cast<std::uint8_t>(page) >= kDiagPageCount) {
     return Status::invalid_argument;
   }
   const PageValues v = page_values(counters, page);
@@ -271,12 +270,12 @@ Status CanMessageEncoder::encode_diagnostics_page(const CanOutputConfig& config,
       Status::ok) {
     return Status::invalid_argument;
   }
-  *out = frame;
+  out = frame;
   return Status::ok;
 }
 
-bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusSignals* out) {
-  if (out == nullptr || !is_message(frame, config.status_id, config.extended_ids)) {
+bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusSignals& out) {
+  if (!is_message(frame, config.status_id, config.extended_ids)) {
     return false;
   }
   const std::uint64_t w = load_word(frame.data);
@@ -289,12 +288,12 @@ bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusS
   s.mor_m = static_cast<std::uint16_t>(get_bits(w, kMorBit, 16));
   s.rain_rate_0p1_mm_h = static_cast<std::uint16_t>(get_bits(w, kRainBit, 12));
   s.weather_valid = get_bits(w, kValidBit, 1) != 0U;
-  *out = s;
+  out = s;
   return true;
 }
 
-bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config, QuantitySignals* out) {
-  if (out == nullptr || !is_message(frame, config.quantities_id, config.extended_ids)) {
+bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config, QuantitySignals& out) {
+  if (!is_message(frame, config.quantities_id, config.extended_ids)) {
     return false;
   }
   const std::uint64_t w = load_word(frame.data);
@@ -305,14 +304,13 @@ bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config, Qua
   q.mor_high_m = static_cast<std::uint16_t>(get_bits(w, kMorHighBit, kIntervalBits));
   q.rain_low_0p1_mm_h = static_cast<std::uint16_t>(get_bits(w, kRainLowBit, kIntervalBits));
   q.rain_high_0p1_mm_h = static_cast<std::uint16_t>(get_bits(w, kRainHighBit, kIntervalBits));
-  *out = q;
+  out = q;
   return true;
 }
 
-bool unpack_diagnostics(const CanFrame& frame, const CanOutputConfig& config, DiagPage* page,
-                        DiagnosticCounters* out) {
-  if (page == nullptr || out == nullptr ||
-      !is_message(frame, config.diagnostics_id, config.extended_ids)) {
+bool unpack_diagnostics(const CanFrame& frame, const CanOutputConfig& config, DiagPage& page,
+                        DiagnosticCounters& out) {
+  if (!is_message(frame, config.diagnostics_id, config.extended_ids)) {
     return false;
   }
   const std::uint64_t w = load_word(frame.data);
@@ -323,43 +321,43 @@ bool unpack_diagnostics(const CanFrame& frame, const CanOutputConfig& config, Di
   const std::uint32_t first = get_bits(w, kFirstValueBit, 16);
   const std::uint32_t second = get_bits(w, kSecondValueBit, 16);
   const std::uint32_t third = get_bits(w, kThirdValueBit, 8);
-  *page = static_cast<DiagPage>(p);
-  switch (*page) {
+  page = static_cast<DiagPage>(p);
+  switch (page) {
     case DiagPage::input:
-      out->datagrams = first;
-      out->missing_packets = second;
-      out->malformed_datagrams = third;
+      out.datagrams = first;
+      out.missing_packets = second;
+      out.malformed_datagrams = third;
       break;
     case DiagPage::frames:
-      out->frames = first;
-      out->incomplete_frames = second;
-      out->loss_permille = static_cast<std::uint16_t>(third * 5U);
+      out.frames = first;
+      out.incomplete_frames = second;
+      out.loss_permille = static_cast<std::uint16_t>(third * 5U);
       break;
     case DiagPage::classification:
-      out->frames_classified = first;
-      out->roi_points = second;
-      out->saturated_features = static_cast<std::uint8_t>(third);
+      out.frames_classified = first;
+      out.roi_points = second;
+      out.saturated_features = static_cast<std::uint8_t>(third);
       break;
     case DiagPage::timing:
-      out->deadline_misses = first;
-      out->can_send_busy = second;
-      out->can_send_failed = third;
+      out.deadline_misses = first;
+      out.can_send_busy = second;
+      out.can_send_failed = third;
       break;
     case DiagPage::scheduling:
-      out->datagram_budget_exhausted = first;
-      out->frames_superseded = second;
-      out->model_check = static_cast<std::uint8_t>(third);
+      out.datagram_budget_exhausted = first;
+      out.frames_superseded = second;
+      out.model_check = static_cast<std::uint8_t>(third);
       break;
     case DiagPage::faults:
-      out->timeline_resyncs = first;
-      out->reordered_packets = second;
-      out->output_faults = static_cast<std::uint8_t>(third);
+      out.timeline_resyncs = first;
+      out.reordered_packets = second;
+      out.output_faults = static_cast<std::uint8_t>(third);
       break;
     case DiagPage::novelty:
-      out->not_assessable_frames = first;
-      out->last_novelty_distance_q16 = static_cast<std::int32_t>((second & 0x0FFFU) << 16);
-      out->last_novelty_reason = static_cast<std::uint8_t>(second >> 12);
-      out->last_novelty_feature = static_cast<std::uint8_t>(third);
+      out.not_assessable_frames = first;
+      out.last_novelty_distance_q16 = static_cast<std::int32_t>((second & 0x0FFFU) << 16);
+      out.last_novelty_reason = static_cast<std::uint8_t>(second >> 12);
+      out.last_novelty_feature = static_cast<std::uint8_t>(third);
       break;
   }
   return true;

@@ -134,14 +134,13 @@ void CyclicTask::handle_frame(const FrameResult& frame, StepReport& report) {
   bool classified = false;
   if (model_usable_for(frame.info)) {
     QuantizedFeatures quantized{};
-    if (quantize_features(frame.features, model_->tables, &quantized, nullptr) == Status::ok) {
-      decision = classify(quantized, model_->tables);
-      classified = true;
-      last_saturated_features_ = decision.saturated_features;
-      last_novelty_ = decision.novelty;
-      count_up(counters_.frames_classified);
-      count_up(report.frames_classified);
-    }
+    quantize_features(frame.features, model_->tables, quantized, nullptr);
+    decision = classify(quantized, model_->tables);
+    classified = true;
+    last_saturated_features_ = decision.saturated_features;
+    last_novelty_ = decision.novelty;
+    count_up(counters_.frames_classified);
+    count_up(report.frames_classified);
   }
   tracker_.note_frame(frame.info, classified ? &decision : nullptr);
 }
@@ -166,10 +165,10 @@ void CyclicTask::schedule(MonotonicUs now, bool frame_ended) {
       count_up(counters_.frames_superseded);
     }
     status_pending_ =
-        encoder_.encode_status(config_.can, tracker_.status(), &pending_status_) == Status::ok;
+        encoder_.encode_status(config_.can, tracker_.status(), pending_status_) == Status::ok;
     // The intervals travel with the status they belong to, same moment, same cycle.
     quantities_pending_ = encoder_.encode_quantities(config_.can, tracker_.status(),
-                                                     &pending_quantities_) == Status::ok;
+                                                     pending_quantities_) == Status::ok;
     last_status_encoded_ = now;
     last_status_state_ = tracker_.status().state;
     if (!config_.send_status_at_frame_end) {
@@ -184,8 +183,8 @@ void CyclicTask::schedule(MonotonicUs now, bool frame_ended) {
     if (diagnostics_pending_) {
       count_up(counters_.frames_superseded);
     }
-    diagnostics_pending_ = encoder_.encode_diagnostics(config_.can, diagnostics(),
-                                                       &pending_diagnostics_) == Status::ok;
+    diagnostics_pending_ =
+        encoder_.encode_diagnostics(config_.can, diagnostics(), pending_diagnostics_) == Status::ok;
     next_diagnostics_due_ = next_slot(next_diagnostics_due_, config_.can.diagnostics_cycle_us, now,
                                       counters_.missed_slots);
   }
@@ -251,7 +250,7 @@ StepReport CyclicTask::step(MonotonicUs now, PacketSource& source, CanSink& sink
   for (; polled < config_.max_datagrams_per_step; ++polled) {
     std::size_t size = 0;
     MonotonicUs received_us = now;
-    if (!source.poll(datagram_.data(), datagram_.size(), &size, &received_us)) {
+    if (!source.poll(datagram_.data(), datagram_.size(), size, received_us)) {
       break;
     }
     if (size > datagram_.size()) {

@@ -397,7 +397,7 @@ DatagramOutcome SensorPipeline::process_datagram(const std::uint8_t* data, std::
   }
   vlp16::PacketLayout layout{};
   outcome.check =
-      vlp16::check_data_packet(data, size, config_.return_mode, config_.max_step_cdeg, &layout);
+      vlp16::check_data_packet(data, size, config_.return_mode, config_.max_step_cdeg, layout);
   if (outcome.check != PacketCheck::ok) {
     count_check(counters_, outcome.check);
     return outcome;

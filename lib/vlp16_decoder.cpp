@@ -29,7 +29,7 @@ PacketCheck check_position_packet(const std::uint8_t* payload, std::size_t size)
 
 PacketCheck check_data_packet(const std::uint8_t* payload, std::size_t size,
                               ReturnModeSetting setting, std::uint16_t max_step_cdeg,
-                              PacketLayout* layout) {
+                              PacketLayout& layout) {
   if (payload == nullptr || size != kDataPacketSize) {
     return PacketCheck::wrong_size;
   }
@@ -80,7 +80,7 @@ PacketCheck check_data_packet(const std::uint8_t* payload, std::size_t size,
     out.step[g] = static_cast<std::uint16_t>(step);
   }
   out.step[out.groups - 1] = out.step[out.groups - 2];
-  *layout = out;
+  layout = out;
   return PacketCheck::ok;
 }
 

@@ -254,18 +254,14 @@ std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped
   return saturate<std::int32_t>(v < 0.0 ? -r : r);
 }
 
-Status quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
-                         QuantizedFeatures* out, std::uint32_t* clipped) {
-  if (out == nullptr) {
-    return Status::invalid_argument;
-  }
+void quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
+                       QuantizedFeatures& out, std::uint32_t* clipped) {
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
     const FeatureScaling& s = model.scaling[f];
-    out->x_q[f] = features.valid(static_cast<Feature>(f))
-                      ? quantize_weight(features.value[f], s.exponent, clipped)
-                      : s.fill_q;
+    out.x_q[f] = features.valid(static_cast<Feature>(f))
+                     ? quantize_weight(features.value[f], s.exponent, clipped)
+                     : s.fill_q;
   }
-  return Status::ok;
 }
 
 std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling, std::uint8_t* saturated) {

@@ -161,17 +161,17 @@ class CanMessageEncoder {
  public:
   /// Counters to 0, first diagnostics page 0.
   void reset();
-  /// invalid_argument (out untouched) for an invalid config or a null pointer.
-  Status encode_status(const CanOutputConfig& config, const WeatherStatus& status, CanFrame* out);
+  /// invalid_argument (out untouched) for an invalid config.
+  Status encode_status(const CanOutputConfig& config, const WeatherStatus& status, CanFrame& out);
   /// The intervals of the status, with their own alive counter.
   Status encode_quantities(const CanOutputConfig& config, const WeatherStatus& status,
-                           CanFrame* out);
+                           CanFrame& out);
   /// The next page in turn.
   Status encode_diagnostics(const CanOutputConfig& config, const DiagnosticCounters& counters,
-                            CanFrame* out);
+                            CanFrame& out);
   /// A given page, without advancing the rotation.
   Status encode_diagnostics_page(const CanOutputConfig& config, const DiagnosticCounters& counters,
-                                 DiagPage page, CanFrame* out);
+                                 DiagPage page, CanFrame& out);
 
  private:
   E2eProfile1Sender status_sender_{};
@@ -183,14 +183,14 @@ class CanMessageEncoder {
 /// Raw signals of a status frame. False (out untouched) when the identifier, its format or
 /// the length is not the configured status message. Does not check E2E: use
 /// E2eProfile1Receiver with status_e2e_config() on frame.data first.
-bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusSignals* out);
+bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusSignals& out);
 
 /// Raw signals of a quantities frame; as unpack_status (no E2E check).
-bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config, QuantitySignals* out);
+bool unpack_quantities(const CanFrame& frame, const CanOutputConfig& config, QuantitySignals& out);
 
 /// The page of a diagnostics frame and its three values written into the matching fields
-/// of *out (low bits only; loss_permille as sent x 5). Other fields are left as they were.
-bool unpack_diagnostics(const CanFrame& frame, const CanOutputConfig& config, DiagPage* page,
-                        DiagnosticCounters* out);
+/// of out (low bits only; loss_permille as sent x 5). Other fields are left as they were.
+bool unpack_diagnostics(const CanFrame& frame, const CanOutputConfig& config, DiagPage& page,
+                        DiagnosticCounters& out);
 
 }  // namespace lidarwx

@@ -17,11 +17,11 @@ using MonotonicUs = std::int64_t;
 class PacketSource {
  public:
   /// Copies the next pending datagram into buffer (capacity bytes) and returns true, with
-  /// *size its length and *receive_time_us its host receive time on the caller's monotonic
+  /// size its length and receive_time_us its host receive time on the caller's monotonic
   /// clock. A datagram longer than capacity must be dropped (and counted) by the source,
   /// never truncated. Returns false at once when nothing is pending: never blocks.
-  virtual bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
-                    MonotonicUs* receive_time_us) = 0;
+  virtual bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t& size,
+                    MonotonicUs& receive_time_us) = 0;
 
  protected:
   ~PacketSource() = default;

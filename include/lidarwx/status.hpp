@@ -1,5 +1,11 @@
 // Error convention of the whole library, stated once:
 //  * Calls that can fail return a [[nodiscard]] lidarwx::Status. Nothing throws.
+//  * Every other outcome type is [[nodiscard]] too, so no result is dropped unread:
+//    DatagramOutcome (SensorPipeline::process_datagram), vlp16::PacketCheck (the layout
+//    check), ModelCheck (a model against its identity), CanSendResult (a CAN sink).
+//  * Outputs are references; a pointer parameter is an input buffer or an optional
+//    counter that may be null (said where it is). Null pointers belong to the C API.
+//  * An internal invariant that no input can break is a LIDARWX_ASSERT (assert.hpp).
 //  * Faults in the *data* (malformed packets, full buffers, packet gaps) are never
 //    failures of a call: they are counted in monotonic saturating counters that
 //    the owning object exposes (see DecodeCounters), and the offending input is skipped.

@@ -61,7 +61,7 @@ PacketCheck check_position_packet(const std::uint8_t* payload, std::size_t size)
 /// Time: O(blocks). Memory: writes *layout only.
 PacketCheck check_data_packet(const std::uint8_t* payload, std::size_t size,
                               ReturnModeSetting setting, std::uint16_t max_step_cdeg,
-                              PacketLayout* layout);
+                              PacketLayout& layout);
 
 /// Firing slot of record k within its block, in units of 2.304 us:
 /// (k mod 16) + 24 * (k div 16); the second sequence starts at 24 * 2.304 = 55.296 us.

@@ -134,10 +134,10 @@ struct QuantizedFeatures {
 /// For the host to build models, and the double -> fixed step of quantize_features().
 std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped);
 
-/// x_q of every feature (fill_q where the valid bit is clear); *clipped (may be null) counts
-/// saturated values. invalid_argument when out is null. Time: O(kFeatureCount).
-Status quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
-                         QuantizedFeatures* out, std::uint32_t* clipped);
+/// x_q of every feature (fill_q where the valid bit is clear); *clipped, an optional counter
+/// (null: not counted), counts saturated values. Time: O(kFeatureCount).
+void quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
+                       QuantizedFeatures& out, std::uint32_t* clipped);
 
 struct WeatherDecision {
   /// The class of the largest score (ties to the lower index), as the paper decides. A

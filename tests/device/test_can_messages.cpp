@@ -39,7 +39,7 @@ TEST(CanMessages, StatusFrameBytesAsDocumented) {
   const CanOutputConfig config;
   CanMessageEncoder enc;
   CanFrame f;
-  ASSERT_EQ(enc.encode_status(config, fog_status(), &f), Status::ok);
+  ASSERT_EQ(enc.encode_status(config, fog_status(), f), Status::ok);
   EXPECT_EQ(f.id, 0x5A0U);
   EXPECT_FALSE(f.extended);
   EXPECT_EQ(f.dlc, 8);
@@ -63,11 +63,11 @@ TEST(CanMessages, StatusRoundTripAndAliveCounterWraps) {
     s.rain_rate_available = s.weather == WeatherClass::rain;
     s.rain_rate_q8 = static_cast<std::uint16_t>(i * 256 + 128);  // i + 0.5 mm/h
     CanFrame f;
-    ASSERT_EQ(enc.encode_status(config, s, &f), Status::ok);
+    ASSERT_EQ(enc.encode_status(config, s, f), Status::ok);
     const E2eCheckStatus e2e = rx.check(status_e2e_config(config), f.data.data(), f.dlc);
     EXPECT_EQ(e2e, i == 0 ? E2eCheckStatus::initial : E2eCheckStatus::ok) << i;
     StatusSignals u;
-    ASSERT_TRUE(unpack_status(f, config, &u));
+    ASSERT_TRUE(unpack_status(f, config, u));
     EXPECT_EQ(u.alive_counter, i % 15);
     EXPECT_EQ(u.crc, f.data[0]);
     EXPECT_EQ(u.weather_class, i % 3);
@@ -101,12 +101,12 @@ TEST(CanMessages, NotAssessableSendsClassThreeWithWeatherNotValid) {
   s.weather = WeatherClass::not_assessable;
   CanMessageEncoder enc;
   CanFrame f;
-  ASSERT_EQ(enc.encode_status(CanOutputConfig{}, s, &f), Status::ok);
+  ASSERT_EQ(enc.encode_status(CanOutputConfig{}, s, f), Status::ok);
   EXPECT_EQ(f.data[2] & 0x0FU, 3U);   // WeatherClass bits 16..19
   EXPECT_EQ(f.data[2] >> 4, 1U);      // SystemState VALID
   EXPECT_EQ(f.data[7] & 0x10U, 0U);   // WeatherValid bit 60
   StatusSignals sig;
-  ASSERT_TRUE(unpack_status(f, CanOutputConfig{}, &sig));
+  ASSERT_TRUE(unpack_status(f, CanOutputConfig{}, sig));
   EXPECT_EQ(sig.weather_class, kCanClassNotAssessable);
   EXPECT_EQ(sig.confidence_half_percent, kCanConfidenceNotAvailable);
   EXPECT_EQ(sig.mor_m, kCanMorNotAvailable);
@@ -122,19 +122,19 @@ TEST(CanMessages, NoveltyPageRoundTripsAndSaturates) {
   c.last_novelty_feature = 33;
   CanMessageEncoder enc;
   CanFrame f;
-  ASSERT_EQ(enc.encode_diagnostics_page(CanOutputConfig{}, c, DiagPage::novelty, &f), Status::ok);
+  ASSERT_EQ(enc.encode_diagnostics_page(CanOutputConfig{}, c, DiagPage::novelty, f), Status::ok);
   EXPECT_EQ(f.data[2], 6U);
   DiagPage page;
   DiagnosticCounters got;
-  ASSERT_TRUE(unpack_diagnostics(f, CanOutputConfig{}, &page, &got));
+  ASSERT_TRUE(unpack_diagnostics(f, CanOutputConfig{}, page, got));
   EXPECT_EQ(page, DiagPage::novelty);
   EXPECT_EQ(got.not_assessable_frames, 70001U % 65536U);
   EXPECT_EQ(got.last_novelty_distance_q16, 813 << 16);
   EXPECT_EQ(got.last_novelty_reason, 2U);
   EXPECT_EQ(got.last_novelty_feature, 33U);
   c.last_novelty_distance_q16 = INT32_MAX;
-  ASSERT_EQ(enc.encode_diagnostics_page(CanOutputConfig{}, c, DiagPage::novelty, &f), Status::ok);
-  ASSERT_TRUE(unpack_diagnostics(f, CanOutputConfig{}, &page, &got));
+  ASSERT_EQ(enc.encode_diagnostics_page(CanOutputConfig{}, c, DiagPage::novelty, f), Status::ok);
+  ASSERT_TRUE(unpack_diagnostics(f, CanOutputConfig{}, page, got));
   EXPECT_EQ(got.last_novelty_distance_q16, kDiagNoveltyDistanceMax << 16);
   EXPECT_EQ(got.last_novelty_reason, 2U);  // the saturated distance leaves the reason intact
 }
@@ -160,7 +160,7 @@ TEST(CanMessages, QuantitiesFrameBytesAsDocumented) {
   s.mor_low_m = 51;    // 0x033
   s.mor_high_m = 140;  // 0x08C
   CanFrame f;
-  ASSERT_EQ(enc.encode_quantities(config, s, &f), Status::ok);
+  ASSERT_EQ(enc.encode_quantities(config, s, f), Status::ok);
   EXPECT_EQ(f.id, 0x5A2U);
   EXPECT_EQ(f.dlc, 8);
   // counter 0 | MorLow 0x033 at bit 16 | MorHigh 0x08C at 28 | rain low, high n/a 0xFFF.
@@ -186,13 +186,13 @@ TEST(CanMessages, QuantitiesRoundTripAvailabilityAndOwnCounter) {
     s.rain_low_q8 = static_cast<std::uint16_t>(i * 128);        // i / 2 mm/h
     s.rain_high_q8 = static_cast<std::uint16_t>(i * 256 + 128);  // i + 0.5 mm/h
     CanFrame status_frame;
-    ASSERT_EQ(enc.encode_status(config, s, &status_frame), Status::ok);  // its own counter
+    ASSERT_EQ(enc.encode_status(config, s, status_frame), Status::ok);  // its own counter
     CanFrame f;
-    ASSERT_EQ(enc.encode_quantities(config, s, &f), Status::ok);
+    ASSERT_EQ(enc.encode_quantities(config, s, f), Status::ok);
     EXPECT_EQ(rx.check(quantities_e2e_config(config), f.data.data(), f.dlc),
               i == 0 ? E2eCheckStatus::initial : E2eCheckStatus::ok) << i;
     QuantitySignals q;
-    ASSERT_TRUE(unpack_quantities(f, config, &q));
+    ASSERT_TRUE(unpack_quantities(f, config, q));
     EXPECT_EQ(q.alive_counter, i % 15);
     const bool mor = s.valid && s.mor_interval_available;
     const bool rain = s.valid && s.rain_interval_available;
@@ -202,11 +202,12 @@ TEST(CanMessages, QuantitiesRoundTripAvailabilityAndOwnCounter) {
     EXPECT_EQ(q.rain_high_0p1_mm_h, rain ? i * 10 + 5 : 4095) << i;
   }
   CanFrame f;
-  ASSERT_EQ(enc.encode_quantities(config, fog_status(), &f), Status::ok);
+  ASSERT_EQ(enc.encode_quantities(config, fog_status(), f), Status::ok);
   QuantitySignals q;
-  EXPECT_FALSE(unpack_status(f, config, nullptr));
+  StatusSignals not_quantities;
+  EXPECT_FALSE(unpack_status(f, config, not_quantities));  // a quantities frame
   f.id = config.status_id;
-  EXPECT_FALSE(unpack_quantities(f, config, &q));  // another message
+  EXPECT_FALSE(unpack_quantities(f, config, q));  // another message
   CanOutputConfig clash;
   clash.quantities_id = clash.diagnostics_id;
   EXPECT_EQ(validate(clash), Status::invalid_argument);
@@ -241,15 +242,15 @@ TEST(CanMessages, DiagnosticsPagesRotateAndRoundTrip) {
   DiagnosticCounters got;
   for (int i = 0; i < 2 * kDiagPageCount; ++i) {
     CanFrame f;
-    ASSERT_EQ(enc.encode_diagnostics(config, c, &f), Status::ok);
+    ASSERT_EQ(enc.encode_diagnostics(config, c, f), Status::ok);
     EXPECT_TRUE(f.extended);
     EXPECT_EQ(f.id, 0x18FF5A01U);
     EXPECT_TRUE(e2e_data_usable(rx.check(diagnostics_e2e_config(config), f.data.data(), 8)));
     DiagPage page;
-    ASSERT_TRUE(unpack_diagnostics(f, config, &page, &got));
+    ASSERT_TRUE(unpack_diagnostics(f, config, page, got));
     EXPECT_EQ(static_cast<int>(page), i % kDiagPageCount);
     StatusSignals not_status;
-    EXPECT_FALSE(unpack_status(f, config, &not_status));
+    EXPECT_FALSE(unpack_status(f, config, not_status));
   }
   EXPECT_EQ(got.datagrams, 0x5678U);
   EXPECT_EQ(got.missing_packets, 70000U % 65536U);
@@ -284,14 +285,12 @@ TEST(CanMessages, ConfigChecks) {
   EXPECT_EQ(validate(c), Status::invalid_argument);
   CanMessageEncoder enc;
   CanFrame f;
-  EXPECT_EQ(enc.encode_status(c, WeatherStatus{}, &f), Status::invalid_argument);
-  EXPECT_EQ(enc.encode_status(CanOutputConfig{}, WeatherStatus{}, nullptr),
-            Status::invalid_argument);
+  EXPECT_EQ(enc.encode_status(c, WeatherStatus{}, f), Status::invalid_argument);
   // A wrong length or identifier is not a status frame.
-  ASSERT_EQ(enc.encode_status(CanOutputConfig{}, WeatherStatus{}, &f), Status::ok);
+  ASSERT_EQ(enc.encode_status(CanOutputConfig{}, WeatherStatus{}, f), Status::ok);
   StatusSignals s;
   f.dlc = 7;
-  EXPECT_FALSE(unpack_status(f, CanOutputConfig{}, &s));
+  EXPECT_FALSE(unpack_status(f, CanOutputConfig{}, s));
 }
 
 }  // namespace

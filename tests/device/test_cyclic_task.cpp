@@ -50,7 +50,7 @@ struct Rig {
   }
   StatusSignals decode(const SentFrame& f) const {
     StatusSignals s;
-    EXPECT_TRUE(unpack_status(f.frame, config.can, &s));
+    EXPECT_TRUE(unpack_status(f.frame, config.can, s));
     return s;
   }
 
@@ -96,7 +96,7 @@ TEST(CyclicTask, StatusFramesAtTheCycleTimeWithCounterAndValidCrc) {
         drx.check(diagnostics_e2e_config(rig.config.can), diag[i].frame.data.data(), 8)));
     DiagPage page;
     DiagnosticCounters c;
-    ASSERT_TRUE(unpack_diagnostics(diag[i].frame, rig.config.can, &page, &c));
+    ASSERT_TRUE(unpack_diagnostics(diag[i].frame, rig.config.can, page, c));
     EXPECT_EQ(static_cast<std::size_t>(page), i % kDiagPageCount);
   }
   const TaskCounters& n = rig.task().counters();
@@ -238,7 +238,7 @@ TEST(CyclicTask, TwentyPercentPacketLossIsDegradedInputWhileFramesAreStillClassi
   DiagPage page;
   DiagnosticCounters d;
   for (const SentFrame& f : rig.frames_with_id(rig.config.can.diagnostics_id))
-    ASSERT_TRUE(unpack_diagnostics(f.frame, rig.config.can, &page, &d));
+    ASSERT_TRUE(unpack_diagnostics(f.frame, rig.config.can, page, d));
   EXPECT_GT(d.missing_packets, 0U);
   EXPECT_GT(d.incomplete_frames, 0U);
 }
@@ -387,7 +387,7 @@ TEST(CyclicTask, DeadlineMissesAndFaultReachTheBus) {
   DiagnosticCounters d;
   bool seen_timing = false;
   for (const SentFrame& f : rig.frames_with_id(rig.config.can.diagnostics_id)) {
-    ASSERT_TRUE(unpack_diagnostics(f.frame, rig.config.can, &page, &d));
+    ASSERT_TRUE(unpack_diagnostics(f.frame, rig.config.can, page, d));
     if (page == DiagPage::timing) {
       seen_timing = true;
       EXPECT_EQ(d.deadline_misses, 4U);
@@ -434,7 +434,7 @@ TEST(CyclicTask, SceneOutsideTheTrainedRangeIsNotAssessableOnTheBus) {
   DiagnosticCounters d;
   bool seen_novelty = false;
   for (const SentFrame& sent : rig.frames_with_id(rig.config.can.diagnostics_id)) {
-    ASSERT_TRUE(unpack_diagnostics(sent.frame, rig.config.can, &page, &d));
+    ASSERT_TRUE(unpack_diagnostics(sent.frame, rig.config.can, page, d));
     if (page == DiagPage::novelty && sent.time > kStart + 1500000) {  // pages 7 cycles apart
       seen_novelty = true;
       EXPECT_GE(d.not_assessable_frames, 5U);

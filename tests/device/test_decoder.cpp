@@ -118,7 +118,7 @@ struct RecordingVisitor {
 RecordingVisitor walk(const Packet& packet) {
   vlp16::PacketLayout layout{};
   EXPECT_EQ(vlp16::check_data_packet(packet.data(), packet.size(), ReturnModeSetting::from_packet,
-                                     200, &layout),
+                                     200, layout),
             vlp16::PacketCheck::ok);
   RecordingVisitor visitor;
   vlp16::walk_returns(packet.data(), layout, visitor);

@@ -130,10 +130,8 @@ void run_without_allocation(vlp16::ReturnMode mode, DualCounting counting) {
       frames += o.frames_completed;
       for (std::uint8_t k = 0; k < o.frames_completed; ++k) {
         QuantizedFeatures q;
-        if (quantize_features(pipeline.completed_frame(k).features, model, &q, nullptr) ==
-            Status::ok) {
-          decisions += classify(q, model).confidence_q16 > 0U ? 1U : 0U;
-        }
+        quantize_features(pipeline.completed_frame(k).features, model, q, nullptr);
+        decisions += classify(q, model).confidence_q16 > 0U ? 1U : 0U;
       }
     }
     frames += pipeline.flush();

@@ -50,7 +50,7 @@ PacketCheck check(const std::uint8_t* data, std::size_t size,
                   ReturnModeSetting setting = ReturnModeSetting::from_packet,
                   std::uint16_t max_step = kMaxStep, PacketLayout* layout_out = nullptr) {
   PacketLayout layout{};
-  const PacketCheck result = vlp16::check_data_packet(data, size, setting, max_step, &layout);
+  const PacketCheck result = vlp16::check_data_packet(data, size, setting, max_step, layout);
   if (layout_out != nullptr) {
     *layout_out = layout;
   }
@@ -276,7 +276,7 @@ TEST(PacketCheck, RejectionLeavesTheLayoutUntouched) {
   Packet p = make_packet(ReturnMode::strongest);
   set_block_azimuth(p, 11, 36000);
   EXPECT_EQ(vlp16::check_data_packet(p.data(), p.size(), ReturnModeSetting::from_packet, kMaxStep,
-                                     &layout),
+                                     layout),
             PacketCheck::bad_azimuth);
   EXPECT_EQ(layout.groups, 77);
 }

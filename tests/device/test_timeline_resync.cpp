@@ -502,7 +502,7 @@ TEST(TimelineInCyclicTask, ALoopedReplayStaysValidAndPage5ReportsResyncsAndReord
   for (const test::SentFrame& f : sink.queued) {
     DiagPage page;
     if (f.frame.id == config.can.diagnostics_id &&
-        unpack_diagnostics(f.frame, config.can, &page, &sent) && page == DiagPage::faults) {
+        unpack_diagnostics(f.frame, config.can, page, sent) && page == DiagPage::faults) {
       saw_faults_page = true;
     }
   }

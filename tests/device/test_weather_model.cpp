@@ -247,11 +247,10 @@ TEST(WeatherModel, QuantizerRoundsAndSaturatesWithCounts) {
   v.value[7] = -1e9;
   QuantizedFeatures q;
   clipped = 0;
-  ASSERT_EQ(quantize_features(v, m, &q, &clipped), Status::ok);
+  quantize_features(v, m, q, &clipped);
   EXPECT_EQ(clipped, 2U);
   EXPECT_EQ(q.x_q[0], INT32_MAX);
   EXPECT_EQ(q.x_q[7], INT32_MIN);
-  EXPECT_EQ(quantize_features(v, m, nullptr, &clipped), Status::invalid_argument);
   // In range of z (+-128) the extreme x_q is not a z saturation.
   EXPECT_EQ(classify(q, m).saturated_features, 0U);
 
@@ -283,14 +282,14 @@ TEST(WeatherModel, InvalidFeaturesUseTheFillValue) {
   v.valid_mask = static_cast<std::uint16_t>(v.valid_mask & ~(1U << 4));
   v.value[4] = 0.0;
   QuantizedFeatures q;
-  ASSERT_EQ(quantize_features(v, m, &q, nullptr), Status::ok);
+  quantize_features(v, m, q, nullptr);
   EXPECT_EQ(q.x_q[4], m.scaling[4].mean_q + 12345);
   // Same decision as a valid feature whose value quantises to the fill value.
   FeatureVector same = v;
   same.valid_mask = static_cast<std::uint16_t>(same.valid_mask | (1U << 4));
   same.value[4] = std::ldexp(static_cast<double>(m.scaling[4].fill_q), -m.scaling[4].exponent);
   QuantizedFeatures q2;
-  ASSERT_EQ(quantize_features(same, m, &q2, nullptr), Status::ok);
+  quantize_features(same, m, q2, nullptr);
   EXPECT_EQ(q.x_q, q2.x_q);
   EXPECT_EQ(classify(q, m).score, classify(q2, m).score);
   // With the default fill (the mean) an invalid feature contributes nothing: z = 0.
@@ -309,7 +308,7 @@ TEST(WeatherModel, ClassifyAgreesWithDoubleReference) {
     const FeatureVector v = random_features(rng, 0.05);
     QuantizedFeatures q;
     std::uint32_t clipped = 0;
-    ASSERT_EQ(quantize_features(v, m, &q, &clipped), Status::ok);
+    quantize_features(v, m, q, &clipped);
     ASSERT_EQ(clipped, 0U);
     const WeatherDecision dec = classify(q, m);
     const Reference ref = reference(d, m, v);
@@ -450,7 +449,7 @@ TEST(WeatherModel, IntervalsAgreeWithDoubleReference) {
                    quantize_weight(rain_low, 16, nullptr), quantize_weight(rain_high, 16, nullptr)};
     ASSERT_TRUE(tables_in_range(m));
     QuantizedFeatures q;
-    ASSERT_EQ(quantize_features(random_features(rng, 0.05), m, &q, nullptr), Status::ok);
+    quantize_features(random_features(rng, 0.05), m, q, nullptr);
     const WeatherDecision d = classify(q, m);
     // Double reference of each head on the device's own z (the z step is tested above).
     std::array<std::int32_t, kFeatureCount> z{};
@@ -554,7 +553,7 @@ TEST(WeatherModelFile, RoundTrip) {
   std::mt19937 rng(1);
   for (int i = 0; i < 100; ++i) {
     QuantizedFeatures q;
-    ASSERT_EQ(quantize_features(random_features(rng, 0.1), m, &q, nullptr), Status::ok);
+    quantize_features(random_features(rng, 0.1), m, q, nullptr);
     const WeatherDecision a = classify(q, m);
     const WeatherDecision b = classify(q, back);
     EXPECT_EQ(a.score, b.score);

@@ -40,10 +40,7 @@ void check_model(const std::uint8_t* data, std::size_t size) {
     (void)lidarwx::classify(q, model);
   }
   lidarwx::QuantizedFeatures fill;
-  if (lidarwx::quantize_features(lidarwx::FeatureVector{}, model, &fill, nullptr) !=
-      lidarwx::Status::ok) {
-    __builtin_trap();
-  }
+  lidarwx::quantize_features(lidarwx::FeatureVector{}, model, fill, nullptr);
   (void)lidarwx::classify(fill, model);
 }
 

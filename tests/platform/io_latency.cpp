@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
       [&](lidarwx::MonotonicUs now) {
         std::size_t size = 0;
         lidarwx::MonotonicUs received = 0;
-        while (source->poll(buffer, sizeof buffer, &size, &received)) {
+        while (source->poll(buffer, sizeof buffer, size, received)) {
           std::int64_t sent = 0;
           std::memcpy(&sent, buffer, sizeof sent);
           to_callback.push_back(now - sent);

@@ -86,7 +86,7 @@ TEST(CyclicExecutive, CallsBackWhenAPacketArrivesNotOnlyAtThePeriod) {
       [&](MonotonicUs now) {
         std::size_t size = 0;
         MonotonicUs received = 0;
-        while (source->poll(buffer, sizeof buffer, &size, &received)) {
+        while (source->poll(buffer, sizeof buffer, size, received)) {
           MonotonicUs sent = 0;
           std::memcpy(&sent, buffer, sizeof sent);
           latency.push_back(now - sent);

@@ -49,14 +49,14 @@ TEST(UdpPacketSource, DeliversEveryDatagramInOrderByteIdentical) {
   MonotonicUs t = 0;
   MonotonicUs previous = 0;
   for (const auto& expected : sent) {
-    ASSERT_TRUE(source->poll(buffer, sizeof buffer, &size, &t));
+    ASSERT_TRUE(source->poll(buffer, sizeof buffer, size, t));
     ASSERT_EQ(size, expected.size());
     EXPECT_TRUE(std::equal(expected.begin(), expected.end(), buffer));
     EXPECT_GE(t, previous);
     EXPECT_LE(t, monotonic_now_us());
     previous = t;
   }
-  EXPECT_FALSE(source->poll(buffer, sizeof buffer, &size, &t));
+  EXPECT_FALSE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(source->counters().received, sent.size());
   EXPECT_EQ(source->counters().dropped_oversize, 0U);
 }
@@ -69,7 +69,7 @@ TEST(UdpPacketSource, ReturnsAtOnceWhenNothingIsPending) {
   MonotonicUs t = 0;
   const MonotonicUs before = monotonic_now_us();
   for (int i = 0; i < 1000; ++i) {
-    ASSERT_FALSE(source->poll(buffer, sizeof buffer, &size, &t));
+    ASSERT_FALSE(source->poll(buffer, sizeof buffer, size, t));
   }
   EXPECT_LT(monotonic_now_us() - before, 500000);  // 1000 empty polls, far from blocking
   EXPECT_EQ(source->counters().recv_errors, 0U);
@@ -86,12 +86,12 @@ TEST(UdpPacketSource, DropsDatagramsLongerThanTheCallersCapacity) {
   std::uint8_t buffer[1206];
   std::size_t size = 0;
   MonotonicUs t = 0;
-  ASSERT_TRUE(source->poll(buffer, sizeof buffer, &size, &t));
+  ASSERT_TRUE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(size, 1206U);
-  ASSERT_TRUE(source->poll(buffer, sizeof buffer, &size, &t));
+  ASSERT_TRUE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(size, 512U);
   EXPECT_EQ(buffer[0], 3U);
-  EXPECT_FALSE(source->poll(buffer, sizeof buffer, &size, &t));
+  EXPECT_FALSE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(source->counters().dropped_oversize, 1U);
   EXPECT_EQ(source->counters().received, 2U);
 }
@@ -108,7 +108,7 @@ TEST(UdpPacketSource, DetectsDatagramsTruncatedByTheRingSlot) {
   std::uint8_t buffer[4096];  // the caller could take it; the slot could not
   std::size_t size = 0;
   MonotonicUs t = 0;
-  ASSERT_TRUE(source->poll(buffer, sizeof buffer, &size, &t));
+  ASSERT_TRUE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(size, 600U);
   EXPECT_EQ(buffer[0], 2U);
   EXPECT_EQ(source->counters().dropped_oversize, 1U);
@@ -127,9 +127,9 @@ TEST(UdpPacketSource, DropsShortDatagrams) {
   std::uint8_t buffer[2048];
   std::size_t size = 0;
   MonotonicUs t = 0;
-  ASSERT_TRUE(source->poll(buffer, sizeof buffer, &size, &t));
+  ASSERT_TRUE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(size, 100U);
-  EXPECT_FALSE(source->poll(buffer, sizeof buffer, &size, &t));
+  EXPECT_FALSE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(source->counters().dropped_short, 2U);
 }
 
@@ -149,9 +149,9 @@ TEST(UdpPacketSource, FiltersOnTheSendersAddress) {
   std::uint8_t buffer[2048];
   std::size_t size = 0;
   MonotonicUs t = 0;
-  ASSERT_TRUE(source->poll(buffer, sizeof buffer, &size, &t));
+  ASSERT_TRUE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(buffer[0], 2U);
-  EXPECT_FALSE(source->poll(buffer, sizeof buffer, &size, &t));
+  EXPECT_FALSE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(source->counters().filtered_source, 2U);
   EXPECT_EQ(source->counters().received, 1U);
 }
@@ -170,10 +170,10 @@ TEST(UdpPacketSource, ReceivesInBatchesOfTheRingSize) {
   std::size_t size = 0;
   MonotonicUs t = 0;
   for (std::uint8_t i = 0; i < 10; ++i) {
-    ASSERT_TRUE(source->poll(buffer, sizeof buffer, &size, &t));
+    ASSERT_TRUE(source->poll(buffer, sizeof buffer, size, t));
     EXPECT_EQ(buffer[0], i);
   }
-  EXPECT_FALSE(source->poll(buffer, sizeof buffer, &size, &t));
+  EXPECT_FALSE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(source->counters().batches, 3U);  // 4 + 4 + 2
 }
 
@@ -195,7 +195,7 @@ TEST(UdpPacketSource, KernelTimestampsGiveTheArrivalTime) {
     std::uint8_t buffer[2048];
     std::size_t size = 0;
     MonotonicUs t = 0;
-    ASSERT_TRUE(source->poll(buffer, sizeof buffer, &size, &t));
+    ASSERT_TRUE(source->poll(buffer, sizeof buffer, size, t));
     const MonotonicUs read_at = monotonic_now_us();
     EXPECT_LE(t, read_at);
     if (kernel) {
@@ -227,9 +227,9 @@ TEST(UdpPacketSource, Ipv6AndDualStack) {
   std::uint8_t buffer[2048];
   std::size_t size = 0;
   MonotonicUs t = 0;
-  ASSERT_TRUE(source->poll(buffer, sizeof buffer, &size, &t));
+  ASSERT_TRUE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(buffer[0], 4U);
-  EXPECT_FALSE(source->poll(buffer, sizeof buffer, &size, &t));
+  EXPECT_FALSE(source->poll(buffer, sizeof buffer, size, t));
   EXPECT_EQ(source->counters().filtered_source, v6.ok() ? 1U : 0U);
 }
 
@@ -277,15 +277,15 @@ TEST(UdpPacketSource, AfterADrainedBatchPollWaitsForTheNextWakeup) {
   MonotonicUs t = 0;
   source->begin_wakeup();
   for (int i = 0; i < 3; ++i) {
-    EXPECT_TRUE(source->poll(buffer.data(), buffer.size(), &size, &t)) << i;
+    EXPECT_TRUE(source->poll(buffer.data(), buffer.size(), size, t)) << i;
   }
-  EXPECT_FALSE(source->poll(buffer.data(), buffer.size(), &size, &t));
+  EXPECT_FALSE(source->poll(buffer.data(), buffer.size(), size, t));
   ASSERT_TRUE(sender.send("127.0.0.1", source->port(), test::pattern(200, 9)));
   settle();
-  EXPECT_FALSE(source->poll(buffer.data(), buffer.size(), &size, &t))
+  EXPECT_FALSE(source->poll(buffer.data(), buffer.size(), size, t))
       << "drained: no system call until the next wake-up";
   source->begin_wakeup();
-  ASSERT_TRUE(source->poll(buffer.data(), buffer.size(), &size, &t));
+  ASSERT_TRUE(source->poll(buffer.data(), buffer.size(), size, t));
   EXPECT_EQ(std::vector<std::uint8_t>(buffer.begin(), buffer.begin() + static_cast<long>(size)),
             test::pattern(200, 9));
   EXPECT_EQ(source->counters().received, 4U);

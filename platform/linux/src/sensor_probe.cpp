@@ -17,7 +17,7 @@ SensorModel detect_sensor_model(const std::string& path, const CaptureOptions& c
     vlp16::PacketLayout layout{};
     // The widest step the pipeline accepts, so that any valid configuration agrees.
     if (vlp16::check_data_packet(d.data, d.size, vlp16::ReturnModeSetting::from_packet, 300,
-                                 &layout) != vlp16::PacketCheck::ok) {
+                                 layout) != vlp16::PacketCheck::ok) {
       continue;
     }
     const SensorModel m =

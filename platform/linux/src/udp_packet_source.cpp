@@ -201,8 +201,8 @@ bool UdpPacketSource::from_wanted_source(const sockaddr_storage& from) const {
   return false;
 }
 
-bool UdpPacketSource::poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
-                           MonotonicUs* receive_time_us) {
+bool UdpPacketSource::poll(std::uint8_t* buffer, std::size_t capacity, std::size_t& size,
+                           MonotonicUs& receive_time_us) {
   for (;;) {
     if (next_ == pending_ && ((drained_ && stop_when_drained_) || !fill())) {
       return false;
@@ -223,8 +223,8 @@ bool UdpPacketSource::poll(std::uint8_t* buffer, std::size_t capacity, std::size
       continue;
     }
     std::memcpy(buffer, storage_.data() + k * config_.slot_size, length);
-    *size = length;
-    *receive_time_us = times_[k];
+    size = length;
+    receive_time_us = times_[k];
     ++counters_.received;
     return true;
   }

@@ -120,7 +120,7 @@ int main() {
   CanMessageEncoder enc;
   for (const WeatherStatus& s : status_table()) {
     CanFrame f;
-    if (enc.encode_status(config, s, &f) != Status::ok) return 1;
+    if (enc.encode_status(config, s, f) != Status::ok) return 1;
     std::printf(
         "{\"kind\":\"status\",\"input\":{\"state\":%u,\"valid\":%s,\"not_assessable\":%s,"
         "\"weather\":%u,"
@@ -136,7 +136,7 @@ int main() {
   }
   for (const WeatherStatus& s : status_table()) {
     CanFrame f;
-    if (enc.encode_quantities(config, s, &f) != Status::ok) return 1;
+    if (enc.encode_quantities(config, s, f) != Status::ok) return 1;
     std::printf(
         "{\"kind\":\"quantities\",\"input\":{\"valid\":%s,\"mor_available\":%s,"
         "\"mor_interval_available\":%s,\"mor_low_m\":%d,\"mor_high_m\":%d,"
@@ -176,7 +176,7 @@ int main() {
     c.last_novelty_feature = static_cast<std::uint8_t>(7U * k + 1U);
     for (std::uint8_t p = 0; p < kDiagPageCount; ++p) {
       CanFrame f;
-      if (enc.encode_diagnostics(config, c, &f) != Status::ok) return 1;
+      if (enc.encode_diagnostics(config, c, f) != Status::ok) return 1;
       std::printf(
           "{\"kind\":\"diag\",\"page\":%u,\"input\":{\"datagrams\":%u,\"missing_packets\":%u,"
           "\"malformed_datagrams\":%u,\"frames\":%u,\"incomplete_frames\":%u,"

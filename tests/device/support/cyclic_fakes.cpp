@@ -12,8 +12,8 @@ MonotonicUs packet_receive_time(MonotonicUs start, std::uint64_t index) {
 SimulatedSensor::SimulatedSensor(MonotonicUs start, const StreamSpec& spec)
     : spec_(spec), stream_(spec), start_(start), now_(start) {}
 
-bool SimulatedSensor::poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
-                           MonotonicUs* receive_time_us) {
+bool SimulatedSensor::poll(std::uint8_t* buffer, std::size_t capacity, std::size_t& size,
+                           MonotonicUs& receive_time_us) {
   for (;;) {
     const MonotonicUs t = packet_receive_time(start_, index_);
     if (t > now_) return false;
@@ -28,22 +28,22 @@ bool SimulatedSensor::poll(std::uint8_t* buffer, std::size_t capacity, std::size
                                                  {static_cast<std::uint16_t>(distance_raw + 50), 20}));
     if (capacity < p.size()) return false;
     std::memcpy(buffer, p.data(), p.size());
-    *size = p.size();
-    *receive_time_us = t;
+    size = p.size();
+    receive_time_us = t;
     last_receive_ = t;
     ++sent_;
     return true;
   }
 }
 
-bool VectorSource::poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
-                        MonotonicUs* receive_time_us) {
+bool VectorSource::poll(std::uint8_t* buffer, std::size_t capacity, std::size_t& size,
+                        MonotonicUs& receive_time_us) {
   if (next_ >= packets_->size() || (*times_)[next_] > now_) return false;
   const Packet& p = (*packets_)[next_];
   if (capacity < p.size()) return false;
   std::memcpy(buffer, p.data(), p.size());
-  *size = p.size();
-  *receive_time_us = (*times_)[next_];
+  size = p.size();
+  receive_time_us = (*times_)[next_];
   ++next_;
   return true;
 }

@@ -28,8 +28,8 @@ class SimulatedSensor final : public PacketSource {
   std::uint64_t sent() const { return sent_; }
   MonotonicUs last_receive_time() const { return last_receive_; }
 
-  bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
-            MonotonicUs* receive_time_us) override;
+  bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t& size,
+            MonotonicUs& receive_time_us) override;
 
  private:
   StreamSpec spec_;
@@ -48,8 +48,8 @@ class VectorSource final : public PacketSource {
       : packets_(packets), times_(times) {}
   void set_now(MonotonicUs now) { now_ = now; }
   std::size_t consumed() const { return next_; }
-  bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
-            MonotonicUs* receive_time_us) override;
+  bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t& size,
+            MonotonicUs& receive_time_us) override;
 
  private:
   const std::vector<Packet>* packets_;

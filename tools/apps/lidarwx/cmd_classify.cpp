@@ -80,7 +80,7 @@ Command add_classify_command(CLI::App& app) {
         }
       }
       QuantizedFeatures q;
-      (void)quantize_features(r.features, *model, &q, nullptr);  // q is never null
+      quantize_features(r.features, *model, q, nullptr);
       const WeatherDecision d = classify(q, *model);
       const std::int64_t us = r.info.start_time_us;
       std::printf("%" PRIu32 ",%" PRId64 ".%06" PRId64 ",%d,%s,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,",

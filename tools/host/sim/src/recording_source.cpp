@@ -36,7 +36,7 @@ bool RecordingSource::load_packet() {
   while (reader_->next(&d)) {
     vlp16::PacketLayout layout{};
     if (vlp16::check_data_packet(d.data, d.size, vlp16::ReturnModeSetting::from_packet, 300,
-                                 &layout) != vlp16::PacketCheck::ok) {
+                                 layout) != vlp16::PacketCheck::ok) {
       if (d.size != vlp16::kPositionPacketSize) {
         ++packets_skipped_;
       }

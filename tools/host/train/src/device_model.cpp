@@ -168,9 +168,7 @@ EvalResult evaluate(const LinearWeatherModel& model, const std::vector<Frame>& f
   const bool has_intervals = (model.regression_heads & kHeadIntervals) != 0;
   for (const Frame& frame : frames) {
     QuantizedFeatures q;
-    if (quantize_features(frame.features, model, &q, &result.clipped) != Status::ok) {
-      continue;
-    }
+    quantize_features(frame.features, model, q, &result.clipped);
     const WeatherDecision decision = classify(q, model);
     result.device.add(frame.cls, decision.cls);
     ++result.frames;

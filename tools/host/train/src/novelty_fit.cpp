@@ -69,7 +69,7 @@ double min_distance(const std::array<Gaussian, kClassCount>& gaussians, const Ve
 std::array<std::int32_t, kFeatureCount> device_z(const LinearWeatherModel& model,
                                                   const FeatureVector& features) {
   QuantizedFeatures q;
-  (void)quantize_features(features, model, &q, nullptr);  // q is never null
+  quantize_features(features, model, q, nullptr);
   std::array<std::int32_t, kFeatureCount> z{};
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
     z[f] = standardize(q.x_q[f], model.scaling[f], nullptr);

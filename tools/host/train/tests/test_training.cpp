@@ -88,7 +88,7 @@ TEST_F(Training, SeparableDataReachesMeanIouOneOnTheTestSplit) {
   std::array<std::size_t, kClassCount> refused{};
   for (const Frame& f : test) {
     QuantizedFeatures q;
-    ASSERT_EQ(quantize_features(f.features, result.device, &q, nullptr), Status::ok);
+    quantize_features(f.features, result.device, q, nullptr);
     if (!classify(q, result.device).novelty.assessable) {
       ++refused[static_cast<std::size_t>(f.cls)];
     }
@@ -316,7 +316,7 @@ TEST(Intervals, SyntheticHeadsRecoverTheNoiseQuantilesAndCoverEightyPercent) {
   EXPECT_TRUE(tables_in_range(device));
   QuantizedFeatures q;  // the class heads are untrained here: force fog with a bias
 
-  ASSERT_EQ(quantize_features(frames[0].features, device, &q, nullptr), Status::ok);
+  quantize_features(frames[0].features, device, q, nullptr);
   LinearWeatherModel fog_only = device;
   fog_only.classes[static_cast<std::size_t>(WeatherClass::fog)].bias_q16 = 1 << 16;
   const WeatherDecision d = classify(q, fog_only);

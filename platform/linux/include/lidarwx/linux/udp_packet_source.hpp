@@ -53,8 +53,8 @@ class UdpPacketSource final : public PacketSource {
   UdpPacketSource& operator=(const UdpPacketSource&) = delete;
 
   /// Next pending datagram; fills the ring with one recvmmsg when it is empty. Never blocks.
-  bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t* size,
-            MonotonicUs* receive_time_us) override;
+  bool poll(std::uint8_t* buffer, std::size_t capacity, std::size_t& size,
+            MonotonicUs& receive_time_us) override;
 
   /// Once a recvmmsg returns fewer datagrams than the ring holds, the socket was empty:
   /// poll() then answers false without another system call until begin_wakeup(). An
