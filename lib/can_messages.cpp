@@ -22,6 +22,21 @@ void store_word(std::uint64_t w, std::array<std::uint8_t, 8>& data) {
   }
 }
 
+// One 8-byte frame carrying w under identifier id, E2E-protected by sender.
+Status protected_frame(std::uint32_t id, const CanOutputConfig& config, std::uint64_t w,
+                       E2eProfile1Sender& sender, const E2eProfile1Config& e2e, CanFrame& out) {
+  CanFrame frame;
+  frame.id = id;
+  frame.extended = config.extended_ids;
+  frame.dlc = kFrameBytes;
+  store_word(w, frame.data);
+  if (sender.protect(e2e, frame.data.data()) != Status::ok) {
+    return Status::invalid_argument;
+  }
+  out = frame;
+  return Status::ok;
+}
+
 void put_bits(std::uint64_t& w, unsigned start, unsigned length, std::uint32_t value) {
   const std::uint64_t mask = ((std::uint64_t{1} << length) - 1U) << start;
   w = (w & ~mask) | ((std::uint64_t{value} << start) & mask);
@@ -202,16 +217,8 @@ Status CanMessageEncoder::encode_quantities(const CanOutputConfig& config,
   put_bits(w, kMorHighBit, kIntervalBits, q.mor_high_m);
   put_bits(w, kRainLowBit, kIntervalBits, q.rain_low_0p1_mm_h);
   put_bits(w, kRainHighBit, kIntervalBits, q.rain_high_0p1_mm_h);
-  CanFrame frame;
-  frame.id = config.quantities_id;
-  frame.extended = config.extended_ids;
-  frame.dlc = kFrameBytes;
-  store_word(w, frame.data);
-  if (quantities_sender_.protect(quantities_e2e_config(config), frame.data.data()) != Status::ok) {
-    return Status::invalid_argument;
-  }
-  out = frame;
-  return Status::ok;
+  return protected_frame(config.quantities_id, config, w, quantities_sender_,
+                         quantities_e2e_config(config), out);
 }
 
 Status CanMessageEncoder::encode_status(const CanOutputConfig& config, const WeatherStatus& status,
@@ -227,16 +234,8 @@ Status CanMessageEncoder::encode_status(const CanOutputConfig& config, const Wea
   put_bits(w, kMorBit, 16, s.mor_m);
   put_bits(w, kRainBit, 12, s.rain_rate_0p1_mm_h);
   put_bits(w, kValidBit, 1, s.weather_valid ? 1U : 0U);
-  CanFrame frame;
-  frame.id = config.status_id;
-  frame.extended = config.extended_ids;
-  frame.dlc = kFrameBytes;
-  store_word(w, frame.data);
-  if (status_sender_.protect(status_e2e_config(config), frame.data.data()) != Status::ok) {
-    return Status::invalid_argument;
-  }
-  out = frame;
-  return Status::ok;
+  return protected_frame(config.status_id, config, w, status_sender_, status_e2e_config(config),
+                         out);
 }
 
 Status CanMessageEncoder::encode_diagnostics(const CanOutputConfig& config,
@@ -261,17 +260,8 @@ Status CanMessageEncoder::encode_diagnostics_page(const CanOutputConfig& config,
   put_bits(w, kFirstValueBit, 16, v.first);
   put_bits(w, kSecondValueBit, 16, v.second);
   put_bits(w, kThirdValueBit, 8, v.third);
-  CanFrame frame;
-  frame.id = config.diagnostics_id;
-  frame.extended = config.extended_ids;
-  frame.dlc = kFrameBytes;
-  store_word(w, frame.data);
-  if (diagnostics_sender_.protect(diagnostics_e2e_config(config), frame.data.data()) !=
-      Status::ok) {
-    return Status::invalid_argument;
-  }
-  out = frame;
-  return Status::ok;
+  return protected_frame(config.diagnostics_id, config, w, diagnostics_sender_,
+                         diagnostics_e2e_config(config), out);
 }
 
 bool unpack_status(const CanFrame& frame, const CanOutputConfig& config, StatusSignals& out) {
