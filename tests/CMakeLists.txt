@@ -55,6 +55,7 @@ endfunction()
 # ---- device tests (device/): the device library alone, no libpcap ------------------------
 lidarwx_test(lidarwx_unit_tests
   device/test_trig_table.cpp
+  device/test_fixed_point.cpp
   device/test_point_buffer.cpp
   device/test_packet_check.cpp
   device/test_decoder.cpp

@@ -19,7 +19,15 @@ namespace lidarwx {
 /// does not overflow. Right shifts of negative values are arithmetic (guaranteed since C++20,
 /// and by GCC and Clang on every target in C++17).
 constexpr std::int64_t round_shift(std::int64_t v, unsigned s) {
-  return s == 0U ? v : (v >> s) + ((v >> (s - 1U)) & 1);
+  // Halving last: floor(v / 2^(s-1)) + 1 cannot overflow for s >= 2, and costs no more than
+  // the add-then-shift form (whose 2^(s-1) is an extra 64-bit constant).
+  if (s == 0U) {
+    return v;
+  }
+  if (s == 1U) {
+    return (v >> 1) + (v & 1);
+  }
+  return ((v >> (s - 1U)) + 1) >> 1;
 }
 
 /// v clamped to the range of To (an integer type of at most 32 bits).
