@@ -83,6 +83,15 @@ lidarwx_test(lidarwx_can_tests
 target_link_libraries(lidarwx_can_tests PRIVATE lidarwx_firmware_shim)
 target_include_directories(lidarwx_can_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware_shim)
 
+# The whole task from a C99 program, linked as C firmware links it (C API, shipped model).
+enable_language(C)
+add_executable(c_task_from_c device/c_task_from_c.c)
+set_target_properties(c_task_from_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+                      C_EXTENSIONS OFF LINKER_LANGUAGE CXX)
+target_compile_options(c_task_from_c PRIVATE -Wall -Wextra -Wpedantic -Werror)
+target_link_libraries(c_task_from_c PRIVATE lidarwx_firmware_shim)
+add_test(NAME c_task_from_c COMMAND c_task_from_c)
+
 # Counts heap allocations by replacing operator new and malloc: not in sanitized builds,
 # where AddressSanitizer owns malloc (the plain dev build runs it).
 if(NOT LIDARWX_SANITIZE)
