@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test job: installs what it needs, then
-#  1. host build (warnings are errors on device code) and every test with ctest, with
-#     clang-tidy and cppcheck over the device code among them;
+#  1. host build (warnings are errors on device code; clang-tidy on the device code as it
+#     compiles) and every test with ctest, cppcheck and the clang-format check among them;
 #  2. every test again in a build under AddressSanitizer and UBSan (preset asan);
 #  3. libFuzzer runs of every parser of outside bytes under ASan and UBSan;
 #  4. cross builds: Cortex-M7 footprint, aarch64 unit tests under qemu-user;
