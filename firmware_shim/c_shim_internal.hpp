@@ -1,7 +1,7 @@
 // What the C API's translation units share: the model handle and the counter copy.
 #pragma once
 
-#include <new>  // device-code-ok: std::launder only, never the heap
+#include <new>  // device-code-ok: placement new and std::launder only, never the heap
 
 #include "lidarwx/lidarwx_c.h"
 #include "lidarwx/lidarwx_task.h"
@@ -14,6 +14,13 @@ struct lidarwx_model {
 };
 
 namespace lidarwx::c_shim {
+
+/// Constructs a T in a C struct's storage bytes, over any earlier one: callers assert that T
+/// is trivially destructible, so the old object needs no destructor call.
+template <typename T>
+T* construct_in(unsigned char* bytes) {
+  return ::new (static_cast<void*>(bytes)) T;  // device-code-ok: placement new, no heap
+}
 
 /// The C++ object constructed in a C struct's storage bytes. Via void*: a char* -> T* cast
 /// would trip -Wcast-align on strict-alignment targets.

@@ -4,7 +4,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <new>  // device-code-ok: placement new and std::launder only, never the heap
 #include <type_traits>
 
 #include "c_shim_internal.hpp"
@@ -51,11 +50,7 @@ int lidarwx_sensor_init(lidarwx_sensor_t* sensor) {
   }
   sensor->magic = 0U;
   sensor->completed = 0U;
-  // Trivially destructible (asserted above), so constructing over an old pipeline is fine.
-  // cppcheck reads the placement new as a use of p before its initialisation.
-  // cppcheck-suppress legacyUninitvar
-  auto* p = ::new (static_cast<void*>(sensor->storage.bytes))
-      SensorPipeline;  // device-code-ok: placement new into caller-owned storage, no heap
+  SensorPipeline* p = lidarwx::c_shim::construct_in<SensorPipeline>(sensor->storage.bytes);
   const lidarwx::Status status = p->configure(lidarwx::PipelineConfig{});
   if (status == lidarwx::Status::ok) {
     sensor->magic = kMagic;

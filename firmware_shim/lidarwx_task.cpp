@@ -4,7 +4,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <new>  // device-code-ok: placement new and std::launder only, never the heap
 #include <type_traits>
 
 #include "c_shim_internal.hpp"
@@ -159,11 +158,7 @@ int lidarwx_task_init(lidarwx_task_t* task, const lidarwx_task_config_t* config,
     lidarwx_task_config_default(&c);
   }
   task->magic = 0U;
-  // Trivially destructible (asserted above), so constructing over an old task is fine.
-  // cppcheck reads the placement new as a use of t before its initialisation.
-  // cppcheck-suppress legacyUninitvar
-  auto* t = ::new (static_cast<void*>(task->storage.bytes))
-      CyclicTask;  // device-code-ok: placement new into caller-owned storage, no heap
+  CyclicTask* t = lidarwx::c_shim::construct_in<CyclicTask>(task->storage.bytes);
   const lidarwx::Status status =
       t->configure(to_cpp(c, model), model != nullptr ? model->image : nullptr);
   if (status == lidarwx::Status::ok) {

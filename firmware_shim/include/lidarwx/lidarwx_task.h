@@ -89,7 +89,7 @@ typedef struct lidarwx_can_frame {
 
 /* What a send callback answers. */
 #define LIDARWX_CAN_QUEUED 0 /* accepted by the controller or its queue */
-#define LIDARWX_CAN_BUSY 1   /* no mailbox free: the frame is offered again next step */
+#define LIDARWX_CAN_BUSY 1   /* no transmit mailbox available: offered again next step */
 #define LIDARWX_CAN_FAILED 2 /* lost (bus-off, controller down): counted, not retried */
 
 /* Must return at once. Any other value than the three above counts as FAILED. */
