@@ -153,9 +153,10 @@ std::array<double, 3> axis_eigenvalues(const SymmetricEigen3& eigen) {
   return out;
 }
 
-FeatureVector compute_features(const RoiMoments& m, const IsolatedReturnCounts& isolated,
-                               const RevolutionSummary& revolution) {
-  FeatureVector v{};
+void compute_features(const RoiMoments& m, const IsolatedReturnCounts& isolated,
+                      const RevolutionSummary& revolution, FeatureVector& out) {
+  FeatureVector& v = out;
+  v = {};
   add_revolution_features(v, isolated, revolution);
   // Square roots: the counts are Poisson-like, and a linear model separates their roots
   // better (their variance no longer grows with the rate). sqrt is correctly rounded.
@@ -178,7 +179,7 @@ FeatureVector compute_features(const RoiMoments& m, const IsolatedReturnCounts& 
   }
   const std::uint64_t n = m.samples();
   if (n == 0U) {
-    return v;
+    return;
   }
   const double nd = static_cast<double>(n);
   // Echo number moments follow from the counts; n * sum(e^2) < 2^42, exact in int64.
@@ -219,7 +220,6 @@ FeatureVector compute_features(const RoiMoments& m, const IsolatedReturnCounts& 
   set(v, Feature::eig_x, axes[0]);
   set(v, Feature::eig_y, axes[1]);
   set(v, Feature::eig_z, axes[2]);
-  return v;
 }
 
 }  // namespace lidarwx

@@ -4,11 +4,14 @@ namespace lidarwx {
 namespace {
 
 // Smallest bin whose cumulative count reaches `rank` (1-based); bins.size() - 1 if none.
+// bin0_excess is subtracted from bin 0 (taken in place, not from a copy: the copy was
+// half of the deepest stack frame on the device).
 template <std::size_t N>
-std::uint16_t bin_of_rank(const std::array<std::uint32_t, N>& bins, std::uint64_t rank) {
+std::uint16_t bin_of_rank(const std::array<std::uint32_t, N>& bins, std::uint32_t bin0_excess,
+                          std::uint64_t rank) {
   std::uint64_t cumulative = 0;
   for (std::size_t b = 0; b < N; ++b) {
-    cumulative += bins[b];
+    cumulative += b == 0U ? bins[0] - bin0_excess : bins[b];
     if (cumulative >= rank) {
       return static_cast<std::uint16_t>(b);
     }
@@ -57,16 +60,16 @@ RevolutionSummary RevolutionReturns::summary() const {
     empty += empty_per_laser_[k];
   }
   // add_firing() put the empty firings in bin 0: take them out.
-  std::array<std::uint32_t, kRangeBins> ranges = range_histogram_;
-  ranges[0] -= empty;
+  const auto& ranges = range_histogram_;
   for (std::size_t b = 0; b < kRangeBins; ++b) {
-    out.returns += ranges[b];
-    out.far[0] += b >= kFarBinsM[0] ? ranges[b] : 0U;
-    out.far[1] += b >= kFarBinsM[1] ? ranges[b] : 0U;
+    const std::uint32_t returns = b == 0U ? ranges[0] - empty : ranges[b];
+    out.returns += returns;
+    out.far[0] += b >= kFarBinsM[0] ? returns : 0U;
+    out.far[1] += b >= kFarBinsM[1] ? returns : 0U;
   }
   if (out.returns > 0U) {
-    out.range_p50_bin = bin_of_rank(ranges, nearest_rank(out.returns, 50));
-    out.range_p90_bin = bin_of_rank(ranges, nearest_rank(out.returns, 90));
+    out.range_p50_bin = bin_of_rank(ranges, empty, nearest_rank(out.returns, 50));
+    out.range_p90_bin = bin_of_rank(ranges, empty, nearest_rank(out.returns, 90));
   }
   for (std::size_t v = 0; v < kNotReference; ++v) {
     out.reference_returns += intensity_histogram_[v];

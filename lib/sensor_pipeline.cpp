@@ -547,7 +547,7 @@ void SensorPipeline::finish_frame(bool ended_at_cut) {
   out.moments = accumulator_.moments(config_.dual_counting);
   out.isolated = isolated_.counts();
   out.revolution = revolution_.summary();
-  out.features = compute_features(out.moments, out.isolated, out.revolution);
+  compute_features(out.moments, out.isolated, out.revolution, out.features);
   count_up(counters_.frames);
   if (!out.info.complete) {
     count_up(counters_.incomplete_frames);

@@ -195,6 +195,26 @@ add_test(NAME device_code_check_on_the_real_tree
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/cmake/check_device_code.py
           ${PROJECT_SOURCE_DIR})
 
+# tools/scripts/stack_bound.py (the Cortex-M7 worst-case stack, run by cross-check.sh) on
+# hand-written call graphs: it sums the deepest chain with the allowance for externals,
+# and fails on a chain over the limit, on recursion and on a dynamic frame.
+set(stack_bound ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/scripts/stack_bound.py)
+set(stack_fixtures ${CMAKE_CURRENT_SOURCE_DIR}/stack_bound_fixtures)
+add_test(NAME stack_bound_sums_the_deepest_chain
+  COMMAND ${stack_bound} ${stack_fixtures}/bounded --root lidarwx_task_step
+          --external-bytes 32 --limit 172)
+set_tests_properties(stack_bound_sums_the_deepest_chain PROPERTIES
+  PASS_REGULAR_EXPRESSION "lidarwx_task_step: worst-case stack 172 bytes")
+add_test(NAME stack_bound_fails_over_the_limit
+  COMMAND ${stack_bound} ${stack_fixtures}/bounded --root lidarwx_task_step
+          --external-bytes 32 --limit 171)
+set_tests_properties(stack_bound_fails_over_the_limit PROPERTIES WILL_FAIL TRUE)
+add_test(NAME stack_bound_rejects_recursion_and_dynamic_frames
+  COMMAND ${stack_bound} ${stack_fixtures}/unbounded --root lidarwx_task_step
+          --root lidarwx_task_feed)
+set_tests_properties(stack_bound_rejects_recursion_and_dynamic_frames PROPERTIES
+  PASS_REGULAR_EXPRESSION "UNBOUNDED: recursion.*UNBOUNDED: dynamic frame")
+
 # Static analysis of the device code with the build's own flags (compile_commands.json):
 # cppcheck here; clang-tidy (.clang-tidy: bugprone, cert, performance) runs in the build
 # itself (LIDARWX_CLANG_TIDY, top-level CMakeLists.txt). Any finding fails. The fixture holds

@@ -12,6 +12,9 @@ set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 # Specs go on compile lines too: nano.specs selects newlib-nano's headers.
 set(_lidarwx_m7 "-mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard")
 set(_lidarwx_m7 "${_lidarwx_m7} -ffunction-sections -fdata-sections")
+# Call graph with each frame's size next to every object (*.ci): the input of
+# tools/scripts/stack_bound.py, the worst-case stack bound. Changes no code.
+set(_lidarwx_m7 "${_lidarwx_m7} -fcallgraph-info=su")
 set(_lidarwx_m7 "${_lidarwx_m7} --specs=nano.specs --specs=nosys.specs")
 set(CMAKE_C_FLAGS_INIT "${_lidarwx_m7}")
 set(CMAKE_CXX_FLAGS_INIT "${_lidarwx_m7} -fno-exceptions -fno-rtti")

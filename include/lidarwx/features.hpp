@@ -122,8 +122,18 @@ std::array<double, 3> axis_eigenvalues(const SymmetricEigen3& eigen);
 /// mean_r_echoK needs NK > 0; features 7..16 need at least one sample; the isolated-return
 /// counts are always valid; the shares need firings in their band, the range features a
 /// return, rel_intensity an ROI sample and a reference return. Time: O(1) (Jacobi
-/// bounded). Memory: stack only.
-FeatureVector compute_features(const RoiMoments& moments, const IsolatedReturnCounts& isolated,
-                               const RevolutionSummary& revolution);
+/// bounded). Memory: stack only; the vector is written in place (no 400-byte temporary on
+/// the device's stack).
+void compute_features(const RoiMoments& moments, const IsolatedReturnCounts& isolated,
+                      const RevolutionSummary& revolution, FeatureVector& out);
+
+/// The same, returned by value (host code and tests).
+inline FeatureVector compute_features(const RoiMoments& moments,
+                                      const IsolatedReturnCounts& isolated,
+                                      const RevolutionSummary& revolution) {
+  FeatureVector v;
+  compute_features(moments, isolated, revolution, v);
+  return v;
+}
 
 }  // namespace lidarwx

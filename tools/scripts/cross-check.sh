@@ -42,6 +42,11 @@ arm-none-eabi-size "$arm_out/lidarwx_m7_pipeline_image.elf"
 echo "-- static libraries, unlinked (every object, before --gc-sections):"
 arm-none-eabi-size --totals "$arm_out/liblidarwx_firmware_shim.a" build/arm-m7/liblidarwx.a
 echo
+echo "== Cortex-M7 worst-case stack of the C task API (call graph of -fcallgraph-info=su; goal 2 KiB) =="
+python3_bin=python3
+[[ -x /usr/bin/python3 ]] && python3_bin=/usr/bin/python3
+"$python3_bin" tools/scripts/stack_bound.py build/arm-m7 --limit 2048
+echo
 
 echo "== aarch64-linux-gnu: configure, build, test under qemu =="
 cmake -S . -B build/aarch64 -DCMAKE_TOOLCHAIN_FILE="$root/toolchains/aarch64-linux-gnu.cmake" \
