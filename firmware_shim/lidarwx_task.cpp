@@ -17,14 +17,21 @@ using lidarwx::MonotonicUs;
 
 constexpr std::uint32_t kMagic = 0x4C575854U;  // "LWXT"
 
-static_assert(sizeof(CyclicTask) <= LIDARWX_TASK_STORAGE_SIZE,
+/// What lives in a lidarwx_task_t: the task and the C frame observer it calls through.
+struct TaskObject {
+  CyclicTask task;
+  lidarwx_frame_observer_fn observer = nullptr;
+  void* observer_context = nullptr;
+};
+
+static_assert(sizeof(TaskObject) <= LIDARWX_TASK_STORAGE_SIZE,
               "raise LIDARWX_TASK_STORAGE_SIZE in lidarwx_task.h (C firmware must rebuild)");
 static_assert(lidarwx::kCyclicTaskBudgetBytes <= LIDARWX_TASK_STORAGE_SIZE,
               "the C storage must hold any task within its memory goal");
-static_assert(alignof(CyclicTask) <= alignof(decltype(lidarwx_task_t::storage)),
+static_assert(alignof(TaskObject) <= alignof(decltype(lidarwx_task_t::storage)),
               "lidarwx_task_t storage is under-aligned for CyclicTask");
 // There is no destroy function: re-init or just dropping the storage must be harmless.
-static_assert(std::is_trivially_destructible_v<CyclicTask>,
+static_assert(std::is_trivially_destructible_v<TaskObject>,
               "CyclicTask needs a destructor call; add lidarwx_task_deinit");
 static_assert(LIDARWX_CAN_QUEUED == static_cast<int>(lidarwx::CanSendResult::queued) &&
                   LIDARWX_CAN_BUSY == static_cast<int>(lidarwx::CanSendResult::busy) &&
@@ -44,14 +51,64 @@ static_assert(LIDARWX_WEATHER_CLEAR == static_cast<int>(lidarwx::WeatherClass::c
                   LIDARWX_WEATHER_NOT_ASSESSABLE ==
                       static_cast<int>(lidarwx::WeatherClass::not_assessable),
               "weather classes must mirror lidarwx::WeatherClass");
+static_assert(LIDARWX_FEATURE_COUNT == lidarwx::kFeatureCount &&
+                  LIDARWX_CLASS_COUNT == lidarwx::kClassCount,
+              "lidarwx_frame_result_t must hold every feature and class");
 static_assert(sizeof(lidarwx_task_counters_t) == sizeof(lidarwx::TaskCounters),
               "a TaskCounters field was added or removed: update lidarwx_task_counters_t");
 
-CyclicTask* task_of(lidarwx_task_t* t) {
-  return lidarwx::c_shim::object_in<CyclicTask>(t->storage.bytes);
+TaskObject* object_of(lidarwx_task_t* t) {
+  return lidarwx::c_shim::object_in<TaskObject>(t->storage.bytes);
 }
+CyclicTask* task_of(lidarwx_task_t* t) { return &object_of(t)->task; }
 const CyclicTask* task_of(const lidarwx_task_t* t) {
-  return lidarwx::c_shim::object_in<CyclicTask>(t->storage.bytes);
+  return &lidarwx::c_shim::object_in<TaskObject>(t->storage.bytes)->task;
+}
+
+/// The task's FrameObserver: the frame as a lidarwx_frame_result_t to the C observer.
+void observe_frame(void* context, const lidarwx::FrameResult& frame,
+                   const lidarwx::QuantizedFeatures* quantized,
+                   const lidarwx::WeatherDecision* decision) {
+  const TaskObject& object = *static_cast<const TaskObject*>(context);
+  if (object.observer == nullptr) {
+    return;
+  }
+  lidarwx_frame_result_t c{};
+  c.index = frame.info.index;
+  c.start_time_us = frame.info.start_time_us;
+  c.end_time_us = frame.info.end_time_us;
+  c.packets = frame.info.packets;
+  c.missing_packets = frame.info.missing_packets;
+  c.coverage_cdeg = frame.info.coverage_cdeg;
+  c.complete = frame.info.complete ? 1U : 0U;
+  c.feature_valid_mask = frame.features.valid_mask;
+  for (std::size_t f = 0; f < lidarwx::kFeatureCount; ++f) {
+    c.feature[f] = frame.features.value[f];
+  }
+  if (quantized != nullptr && decision != nullptr) {
+    c.classified = 1U;
+    for (std::size_t f = 0; f < lidarwx::kFeatureCount; ++f) {
+      c.feature_q[f] = quantized->x_q[f];
+    }
+    c.weather = static_cast<std::uint8_t>(decision->cls);
+    c.assessable = decision->novelty.assessable ? 1U : 0U;
+    c.novelty_reason = static_cast<std::uint8_t>(decision->novelty.reason);
+    c.novelty_feature = decision->novelty.feature;
+    c.novelty_distance_q16 = decision->novelty.distance_q16;
+    c.confidence_q16 = decision->confidence_q16;
+    for (std::size_t k = 0; k < lidarwx::kClassCount; ++k) {
+      c.probability_q16[k] = decision->probability_q16[k];
+      c.score_q32[k] = decision->score[k];
+    }
+    c.mor_m = decision->mor_m;
+    c.mor_low_m = decision->mor_low_m;
+    c.mor_high_m = decision->mor_high_m;
+    c.rain_rate_q8 = decision->rain_rate_q8;
+    c.rain_low_q8 = decision->rain_low_q8;
+    c.rain_high_q8 = decision->rain_high_q8;
+    c.saturated_features = decision->saturated_features;
+  }
+  object.observer(object.observer_context, &c);
 }
 
 bool ready(const lidarwx_task_t* t) { return t != nullptr && t->magic == kMagic; }
@@ -144,7 +201,7 @@ void lidarwx_task_config_default(lidarwx_task_config_t* config) {
   config->host_time_offset_us = d.host_time_offset_us;
 }
 
-size_t lidarwx_task_required_size(void) { return sizeof(CyclicTask); }
+size_t lidarwx_task_required_size(void) { return sizeof(TaskObject); }
 
 int lidarwx_task_init(lidarwx_task_t* task, const lidarwx_task_config_t* config,
                       const lidarwx_model_t* model) {
@@ -158,7 +215,7 @@ int lidarwx_task_init(lidarwx_task_t* task, const lidarwx_task_config_t* config,
     lidarwx_task_config_default(&c);
   }
   task->magic = 0U;
-  CyclicTask* t = lidarwx::c_shim::construct_in<CyclicTask>(task->storage.bytes);
+  CyclicTask* t = &lidarwx::c_shim::construct_in<TaskObject>(task->storage.bytes)->task;
   const lidarwx::Status status =
       t->configure(to_cpp(c, model), model != nullptr ? model->image : nullptr);
   if (status == lidarwx::Status::ok) {
@@ -194,6 +251,18 @@ int lidarwx_task_step(lidarwx_task_t* task, int64_t now_us, lidarwx_datagram_pol
     report->send_failed = r.send_failed;
     report->datagram_budget_exhausted = r.datagram_budget_exhausted ? 1U : 0U;
   }
+  return LIDARWX_OK;
+}
+
+int lidarwx_task_set_frame_observer(lidarwx_task_t* task, lidarwx_frame_observer_fn observer,
+                                    void* context) {
+  if (!ready(task)) {
+    return LIDARWX_INVALID_ARGUMENT;
+  }
+  TaskObject* object = object_of(task);
+  object->observer = observer;
+  object->observer_context = context;
+  object->task.set_frame_observer(observer != nullptr ? observe_frame : nullptr, object);
   return LIDARWX_OK;
 }
 

@@ -131,9 +131,9 @@ void CyclicTask::handle_frame(const FrameResult& frame, StepReport& report) {
   const std::uint64_t samples = frame.moments.samples();
   last_roi_points_ = saturate<std::uint32_t>(samples);
   WeatherDecision decision{};
+  QuantizedFeatures quantized{};
   bool classified = false;
   if (model_usable_for(frame.info)) {
-    QuantizedFeatures quantized{};
     quantize_features(frame.features, model_->tables, quantized, nullptr);
     decision = classify(quantized, model_->tables);
     classified = true;
@@ -143,6 +143,10 @@ void CyclicTask::handle_frame(const FrameResult& frame, StepReport& report) {
     count_up(report.frames_classified);
   }
   tracker_.note_frame(frame.info, classified ? &decision : nullptr);
+  if (observer_ != nullptr) {
+    observer_(observer_context_, frame, classified ? &quantized : nullptr,
+              classified ? &decision : nullptr);
+  }
 }
 
 void CyclicTask::schedule(MonotonicUs now, bool frame_ended) {

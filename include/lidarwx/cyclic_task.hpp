@@ -121,6 +121,12 @@ struct TaskCounters {
 /// lidarwx_bench_pipeline prints the size.
 inline constexpr std::size_t kCyclicTaskBudgetBytes = 12288;
 
+/// Sees every frame the task completes, after its classification: quantized and decision
+/// are null when no usable model classified it. The references live during the call only.
+/// Must return at once and must not call the task.
+using FrameObserver = void (*)(void* context, const FrameResult& frame,
+                               const QuantizedFeatures* quantized, const WeatherDecision* decision);
+
 class CyclicTask {
  public:
   CyclicTask() = default;
@@ -143,6 +149,12 @@ class CyclicTask {
   /// completes classified at once. The next step() reports it and does the rest (time-outs,
   /// schedule, sending). Ignored by an unconfigured task.
   void ingest(const std::uint8_t* data, std::size_t size, MonotonicUs received_us);
+
+  /// Sets (null: removes) the frame observer; configure() keeps it.
+  void set_frame_observer(FrameObserver observer, void* context) {
+    observer_ = observer;
+    observer_context_ = context;
+  }
 
   /// The executive tells the task it missed n deadlines (sent in the diagnostics).
   void note_deadline_miss(std::uint32_t n = 1);
@@ -201,6 +213,8 @@ class CyclicTask {
   NoveltyResult last_novelty_{};  ///< of the last classified frame (diagnostics page 6)
   std::uint8_t output_faults_ = 0;
   TaskCounters counters_{};
+  FrameObserver observer_ = nullptr;
+  void* observer_context_ = nullptr;
 };
 
 }  // namespace lidarwx

@@ -253,7 +253,104 @@ TEST(CTaskApi, BadCallsAreRefusedAndMalformedDatagramsCounted) {
   ASSERT_FALSE(c.frames.empty());
   EXPECT_EQ(c.frames.front().id, 0x123U);  // the configured status identifier
   EXPECT_LE(sizeof(CyclicTask), std::size_t{LIDARWX_TASK_STORAGE_SIZE});
-  EXPECT_EQ(lidarwx_task_required_size(), sizeof(CyclicTask));
+  EXPECT_GE(lidarwx_task_required_size(), sizeof(CyclicTask));  // plus the C observer
+  EXPECT_LE(lidarwx_task_required_size(), std::size_t{LIDARWX_TASK_STORAGE_SIZE});
+}
+
+struct Observed {
+  std::vector<lidarwx_frame_result_t> frames;
+};
+
+void observe(void* context, const lidarwx_frame_result_t* frame) {
+  static_cast<Observed*>(context)->frames.push_back(*frame);
+}
+
+// The C++ task's own observer: what the C observer must repeat field by field.
+struct CppObserved {
+  std::vector<FrameResult> frames;
+  std::vector<QuantizedFeatures> quantized;
+  std::vector<WeatherDecision> decisions;
+};
+
+void observe_cpp(void* context, const FrameResult& frame, const QuantizedFeatures* quantized,
+                 const WeatherDecision* decision) {
+  auto* out = static_cast<CppObserved*>(context);
+  out->frames.push_back(frame);
+  ASSERT_NE(quantized, nullptr);
+  ASSERT_NE(decision, nullptr);
+  out->quantized.push_back(*quantized);
+  out->decisions.push_back(*decision);
+}
+
+TEST(CTaskApi, FrameObserverSeesEveryFrameWithItsFeaturesAndDecision) {
+  const Stream s = make_stream(5000);
+  const MonotonicUs until = kStart + 1500000;
+  static CyclicTask reference;
+  CyclicTaskConfig config;
+  config.pipeline.roi = models::kVlp16Strongest.identity.roi;
+  config.pipeline.dual_counting = models::kVlp16Strongest.identity.dual_counting;
+  ASSERT_EQ(reference.configure(config, &models::kVlp16Strongest), Status::ok);
+  CppObserved cpp;
+  reference.set_frame_observer(observe_cpp, &cpp);
+  test::VectorSource source(&s.packets, &s.times);
+  test::RecordingSink sink;
+  static lidarwx_task_t task;
+  ASSERT_EQ(lidarwx_task_init(&task, nullptr, lidarwx_model_vlp16_strongest()), LIDARWX_OK);
+  Observed c;
+  ASSERT_EQ(lidarwx_task_set_frame_observer(&task, observe, &c), LIDARWX_OK);
+  CFrames sent;
+  run_polled(&task, s, until, &sent);
+  for (MonotonicUs now = kStart; now < until; now += kStep) {
+    source.set_now(now);
+    reference.step(now, source, sink);
+  }
+  lidarwx_task_counters_t counters;
+  ASSERT_EQ(lidarwx_task_read_counters(&task, nullptr, &counters), LIDARWX_OK);
+  ASSERT_GT(c.frames.size(), 10U);
+  EXPECT_EQ(c.frames.size(), counters.frames);
+  ASSERT_EQ(c.frames.size(), cpp.frames.size());
+  for (std::size_t i = 0; i < c.frames.size(); ++i) {
+    const lidarwx_frame_result_t& f = c.frames[i];
+    const WeatherDecision& d = cpp.decisions[i];
+    EXPECT_EQ(f.index, cpp.frames[i].info.index);
+    EXPECT_EQ(f.end_time_us, cpp.frames[i].info.end_time_us);
+    EXPECT_EQ(f.packets, cpp.frames[i].info.packets);
+    EXPECT_EQ(f.complete, cpp.frames[i].info.complete ? 1U : 0U);
+    EXPECT_EQ(f.classified, 1U);
+    EXPECT_EQ(f.feature_valid_mask, cpp.frames[i].features.valid_mask);
+    EXPECT_EQ(std::memcmp(f.feature, cpp.frames[i].features.value.data(), sizeof f.feature), 0);
+    EXPECT_EQ(std::memcmp(f.feature_q, cpp.quantized[i].x_q.data(), sizeof f.feature_q), 0);
+    EXPECT_EQ(f.weather, static_cast<std::uint8_t>(d.cls));
+    EXPECT_EQ(f.assessable, d.novelty.assessable ? 1U : 0U);
+    EXPECT_EQ(f.novelty_distance_q16, d.novelty.distance_q16);
+    EXPECT_EQ(f.confidence_q16, d.confidence_q16);
+    for (std::size_t k = 0; k < kClassCount; ++k) {
+      EXPECT_EQ(f.score_q32[k], d.score[k]);
+      EXPECT_EQ(f.probability_q16[k], d.probability_q16[k]);
+    }
+    EXPECT_EQ(f.mor_m, d.mor_m);
+    EXPECT_EQ(f.rain_rate_q8, d.rain_rate_q8);
+  }
+  // Removed: no more calls; re-init removes it too.
+  ASSERT_EQ(lidarwx_task_set_frame_observer(&task, nullptr, nullptr), LIDARWX_OK);
+  const std::size_t seen = c.frames.size();
+  run_polled(&task, s, until + 300000, &sent);
+  EXPECT_EQ(c.frames.size(), seen);
+  ASSERT_EQ(lidarwx_task_set_frame_observer(&task, observe, &c), LIDARWX_OK);
+  ASSERT_EQ(lidarwx_task_init(&task, nullptr, lidarwx_model_vlp16_strongest()), LIDARWX_OK);
+  run_polled(&task, s, until, &sent);
+  EXPECT_EQ(c.frames.size(), seen);
+  // The dual model on a strongest stream: frames observed, none classified.
+  ASSERT_EQ(lidarwx_task_init(&task, nullptr, lidarwx_model_vlp16_dual()), LIDARWX_OK);
+  ASSERT_EQ(lidarwx_task_set_frame_observer(&task, observe, &c), LIDARWX_OK);
+  run_polled(&task, s, kStart + 500000, &sent);
+  ASSERT_GT(c.frames.size(), seen);
+  EXPECT_EQ(c.frames.back().classified, 0U);
+  EXPECT_EQ(c.frames.back().score_q32[0], 0);
+  lidarwx_task_t uninitialised{};
+  EXPECT_EQ(lidarwx_task_set_frame_observer(&uninitialised, observe, &c),
+            LIDARWX_INVALID_ARGUMENT);
+  EXPECT_EQ(lidarwx_task_set_frame_observer(nullptr, observe, &c), LIDARWX_INVALID_ARGUMENT);
 }
 
 }  // namespace

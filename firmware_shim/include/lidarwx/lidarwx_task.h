@@ -65,7 +65,7 @@ typedef struct lidarwx_task_config {
 /* Fills *config with the defaults above. */
 void lidarwx_task_config_default(lidarwx_task_config_t* config);
 
-/* sizeof the C++ task: the part of LIDARWX_TASK_STORAGE_SIZE in use. */
+/* sizeof the C++ task with the observer slot: the part of LIDARWX_TASK_STORAGE_SIZE in use. */
 size_t lidarwx_task_required_size(void);
 
 /* Constructs the task with a configuration (NULL: the defaults) and a model (NULL: none;
@@ -161,6 +161,48 @@ typedef struct lidarwx_task_counters {
       quantities_frames_sent, send_busy, send_failed, frames_superseded, missed_slots,
       datagram_budget_exhausted, deadline_misses, model_mismatch_frames;
 } lidarwx_task_counters_t;
+
+/* One frame as the task saw it when the pipeline completed it: its features and, when a
+ * usable model classified it, the fixed-point decision (for logs and replay tests). */
+#define LIDARWX_FEATURE_COUNT 49 /* lidarwx::kFeatureCount, docs/features.md order */
+#define LIDARWX_CLASS_COUNT 3    /* clear, rain, fog */
+typedef struct lidarwx_frame_result {
+  uint32_t index; /* 0, 1, 2 ... in emission order */
+  int64_t start_time_us;
+  int64_t end_time_us;
+  uint32_t packets;
+  uint32_t missing_packets;
+  uint32_t coverage_cdeg;
+  uint8_t complete;
+  uint8_t classified;                    /* 0: no usable model for it; the decision fields are 0 */
+  uint64_t feature_valid_mask;           /* bit f: feature f defined */
+  double feature[LIDARWX_FEATURE_COUNT]; /* 0.0 where not valid */
+  int32_t feature_q[LIDARWX_FEATURE_COUNT]; /* as the model quantised them */
+  uint8_t weather;                          /* LIDARWX_WEATHER_CLEAR/RAIN/FOG: the largest score */
+  uint8_t assessable; /* 0: the novelty check found the frame unlike the training data */
+  uint8_t novelty_reason;
+  uint8_t novelty_feature;
+  int32_t novelty_distance_q16;
+  uint16_t confidence_q16;
+  uint16_t probability_q16[LIDARWX_CLASS_COUNT];
+  int64_t score_q32[LIDARWX_CLASS_COUNT]; /* margins, Q32.32 */
+  int32_t mor_m;
+  int32_t mor_low_m;
+  int32_t mor_high_m;
+  uint16_t rain_rate_q8;
+  uint16_t rain_low_q8;
+  uint16_t rain_high_q8;
+  uint8_t saturated_features;
+} lidarwx_frame_result_t;
+
+/* Called inside lidarwx_task_feed or lidarwx_task_step for every frame completed, after its
+ * classification; *frame is valid during the call only. Must return at once and must not
+ * call the task. */
+typedef void (*lidarwx_frame_observer_fn)(void* context, const lidarwx_frame_result_t* frame);
+
+/* Sets (NULL: removes) the task's frame observer. lidarwx_task_init removes it. */
+int lidarwx_task_set_frame_observer(lidarwx_task_t* task, lidarwx_frame_observer_fn observer,
+                                    void* context);
 
 /* Either pointer may be NULL. */
 int lidarwx_task_read_counters(const lidarwx_task_t* task, lidarwx_counters_t* decode,
