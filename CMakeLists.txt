@@ -86,6 +86,11 @@ add_custom_target(lidarwx_check_device_code ALL
   VERBATIM)
 add_dependencies(lidarwx_device lidarwx_check_device_code)
 
+# ctest: the host tests (tests/) and, in every build, the golden replay programs
+# (firmware_shim/qemu_replay/; on bare metal, the Cortex-M7 image under qemu-system-arm).
+if(LIDARWX_BUILD_TESTS)
+  enable_testing()
+endif()
 add_subdirectory(firmware_shim)
 
 # clang-tidy on every device source as it compiles: a finding fails the build

@@ -59,3 +59,6 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
             $<TARGET_FILE:lidarwx_device>
     VERBATIM)
 endif()
+
+# Golden replay programs: host and aarch64 tests, and the Cortex-M7 image under QEMU.
+add_subdirectory(qemu_replay)
