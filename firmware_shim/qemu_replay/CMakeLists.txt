@@ -4,6 +4,8 @@
 # (startup_mps2.S, mps2_an500.ld, semihosting). Every build's ctest compares the output
 # with the same committed file, tests/data/m7/<stream>.expected.txt (compare_output.py).
 # Regenerate those from the host build: cmake --build build/dev --target replay_golden_update
+# Tests name python by its path: ctest would run an imported executable target under the
+# aarch64 build's emulator.
 
 enable_language(ASM)
 set(_replay_dir ${CMAKE_CURRENT_SOURCE_DIR})
@@ -68,7 +70,7 @@ foreach(_entry IN LISTS LIDARWX_REPLAY_STREAMS)
       # instruction per ns of virtual time, so the image's timer counts instructions (its
       # "measure:" lines, left out of the comparison).
       add_test(NAME replay_golden_${_name}_qemu_m7
-        COMMAND Python3::Interpreter ${_replay_dir}/compare_output.py ${_expected} --
+        COMMAND ${Python3_EXECUTABLE} ${_replay_dir}/compare_output.py ${_expected} --
                 ${LIDARWX_QEMU_SYSTEM_ARM} ${LIDARWX_QEMU_MPS2_ARGS}
                 -kernel $<TARGET_FILE:${_target}>)
       set_tests_properties(replay_golden_${_name}_qemu_m7 PROPERTIES TIMEOUT 300)
@@ -80,7 +82,7 @@ foreach(_entry IN LISTS LIDARWX_REPLAY_STREAMS)
     target_link_libraries(${_target} PRIVATE lidarwx_replay_driver)
     # aarch64: through qemu-user, as ctest runs that build's other tests.
     add_test(NAME replay_golden_${_name}
-      COMMAND Python3::Interpreter ${_replay_dir}/compare_output.py ${_expected} --
+      COMMAND ${Python3_EXECUTABLE} ${_replay_dir}/compare_output.py ${_expected} --
               ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:${_target}>)
     list(APPEND _update_targets ${_target})
     list(APPEND _update_commands
@@ -90,20 +92,22 @@ foreach(_entry IN LISTS LIDARWX_REPLAY_STREAMS)
 endforeach()
 
 # The comparison must be able to fail: the first stream's program against the second
-# stream's expected output.
+# stream's expected output must be reported as a difference (not as any other failure).
 if(_bare_metal AND LIDARWX_QEMU_SYSTEM_ARM)
   add_test(NAME replay_golden_reports_differences_qemu_m7
-    COMMAND Python3::Interpreter ${_replay_dir}/compare_output.py
+    COMMAND ${Python3_EXECUTABLE} ${_replay_dir}/compare_output.py
             ${_data}/m7/strongest_fog.expected.txt --
             ${LIDARWX_QEMU_SYSTEM_ARM} ${LIDARWX_QEMU_MPS2_ARGS}
             -kernel $<TARGET_FILE:lidarwx_m7_qemu_replay_strongest_clear>)
-  set_tests_properties(replay_golden_reports_differences_qemu_m7 PROPERTIES WILL_FAIL TRUE)
+  set_tests_properties(replay_golden_reports_differences_qemu_m7 PROPERTIES
+    PASS_REGULAR_EXPRESSION "compare_output: output differs from")
 elseif(TARGET lidarwx_replay_strongest_clear)
   add_test(NAME replay_golden_reports_differences
-    COMMAND Python3::Interpreter ${_replay_dir}/compare_output.py
+    COMMAND ${Python3_EXECUTABLE} ${_replay_dir}/compare_output.py
             ${_data}/m7/strongest_fog.expected.txt --
             ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:lidarwx_replay_strongest_clear>)
-  set_tests_properties(replay_golden_reports_differences PROPERTIES WILL_FAIL TRUE)
+  set_tests_properties(replay_golden_reports_differences PROPERTIES
+    PASS_REGULAR_EXPRESSION "compare_output: output differs from")
 endif()
 
 if(_update_commands AND NOT CMAKE_CROSSCOMPILING)

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Cross builds: (a) bare-metal Cortex-M7 device library + firmware shim, with the linked
-# image's footprint; (b) aarch64 Linux, unit tests run under qemu-user through ctest.
-# Needs the cross toolchains and qemu-user already installed (this script installs nothing).
+# image's footprint, and the golden replay images run on QEMU's mps2-an500 through ctest
+# (output compared byte for byte with tests/data/m7/); (b) aarch64 Linux, unit tests and
+# the same golden replay run under qemu-user through ctest.
+# Needs the cross toolchains, qemu-user and qemu-system-arm already installed (this script
+# installs nothing).
 # Usage: tools/scripts/cross-check.sh   (from anywhere; build dirs are under the repo's build/)
 set -euo pipefail
 
@@ -9,7 +12,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
 jobs="$(nproc 2>/dev/null || echo 2)"
 
-for tool in arm-none-eabi-g++ arm-none-eabi-size aarch64-linux-gnu-g++; do
+for tool in arm-none-eabi-g++ arm-none-eabi-size aarch64-linux-gnu-g++ qemu-system-arm; do
   if ! command -v "$tool" >/dev/null 2>&1; then
     echo "cross-check: error: '$tool' not found on PATH (install the cross toolchains first)" >&2
     exit 1
@@ -41,6 +44,21 @@ echo "-- sensor pipeline alone (lidarwx_c.h), linked, --gc-sections:"
 arm-none-eabi-size "$arm_out/lidarwx_m7_pipeline_image.elf"
 echo "-- static libraries, unlinked (every object, before --gc-sections):"
 arm-none-eabi-size --totals "$arm_out/liblidarwx_firmware_shim.a" build/arm-m7/liblidarwx.a
+echo
+
+echo "== Cortex-M7 golden replay on QEMU mps2-an500 (-icount shift=0) =="
+# Each image's output against tests/data/m7/<stream>.expected.txt; -V shows the images'
+# "measure:" lines (instructions per packet, stack high-water mark), left out of the comparison.
+replay_log=build/arm-m7/replay-ctest.log
+if (cd build/arm-m7 && ctest -V --no-tests=error -R '^replay_golden_' -j "$jobs") \
+    >"$replay_log" 2>&1; then
+  grep -E '^[0-9]+: (measure: (stream|instructions|max|stack)|compare_output)|tests passed' \
+    "$replay_log"
+else
+  cat "$replay_log"
+  echo "cross-check: the Cortex-M7 golden replay failed (log: $replay_log)" >&2
+  exit 1
+fi
 echo
 
 echo "== aarch64-linux-gnu: configure, build, test under qemu =="

@@ -18,8 +18,9 @@ base+=(tcpreplay iproute2)
 # Static analysis of the device code (clang-tidy in the dev build, ctest static_cppcheck)
 # and its layout (ctest format_check, .clang-format).
 base+=(clang-tidy cppcheck clang-format)
+# qemu-system-arm: the Cortex-M7 replay images on the mps2-an500 machine (cross-check.sh).
 cross=(gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
-       g++-aarch64-linux-gnu qemu-user libpcap-dev:arm64)
+       g++-aarch64-linux-gnu qemu-user libpcap-dev:arm64 qemu-system-arm)
 
 wanted=("${base[@]}")
 with_cross=0
