@@ -4,7 +4,8 @@
 #     compiles) and every test with ctest, cppcheck and the clang-format check among them;
 #  2. every test again in a build under AddressSanitizer and UBSan (preset asan);
 #  3. libFuzzer runs of every parser of outside bytes under ASan and UBSan;
-#  4. cross builds: Cortex-M7 footprint, aarch64 unit tests under qemu-user;
+#  4. cross builds: Cortex-M7 footprint and golden replay on qemu-system-arm (mps2-an500),
+#     aarch64 unit tests and golden replay under qemu-user;
 #  5. speed and size numbers: callgrind instructions per packet.
 # Usage: tools/scripts/test.sh
 set -euo pipefail
