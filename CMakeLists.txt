@@ -102,6 +102,10 @@ if(LIDARWX_CLANG_TIDY AND NOT CMAKE_CROSSCOMPILING AND NOT LIDARWX_SANITIZE
   find_program(LIDARWX_CLANG_TIDY_EXE NAMES clang-tidy clang-tidy-14 REQUIRED)
   set_target_properties(lidarwx_device lidarwx_firmware_shim PROPERTIES CXX_CLANG_TIDY
     "${LIDARWX_CLANG_TIDY_EXE};--quiet;--extra-arg=-Wno-unknown-warning-option")
+  if(TARGET lidarwx_replay_driver)  # the golden replay driver, firmware_shim/qemu_replay/
+    set_target_properties(lidarwx_replay_driver PROPERTIES CXX_CLANG_TIDY
+      "${LIDARWX_CLANG_TIDY_EXE};--quiet;--extra-arg=-Wno-unknown-warning-option")
+  endif()
 endif()
 
 # Layout of the device code (.clang-format): the test format_check fails on any difference,

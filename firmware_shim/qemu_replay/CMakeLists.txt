@@ -7,6 +7,11 @@
 # Tests name python by its path: ctest would run an imported executable target under the
 # aarch64 build's emulator.
 
+# Host builds without tests (fuzz preset) have no use for them.
+if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic" AND (LIDARWX_DEVICE_ONLY OR NOT LIDARWX_BUILD_TESTS))
+  return()
+endif()
+
 enable_language(ASM)
 set(_replay_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(_data ${PROJECT_SOURCE_DIR}/tests/data)

@@ -162,6 +162,10 @@ typedef struct lidarwx_task_counters {
       datagram_budget_exhausted, deadline_misses, model_mismatch_frames;
 } lidarwx_task_counters_t;
 
+/* Either pointer may be NULL. */
+int lidarwx_task_read_counters(const lidarwx_task_t* task, lidarwx_counters_t* decode,
+                               lidarwx_task_counters_t* counters);
+
 /* One frame as the task saw it when the pipeline completed it: its features and, when a
  * usable model classified it, the fixed-point decision (for logs and replay tests). */
 #define LIDARWX_FEATURE_COUNT 49 /* lidarwx::kFeatureCount, docs/features.md order */
@@ -178,11 +182,11 @@ typedef struct lidarwx_frame_result {
   uint64_t feature_valid_mask;           /* bit f: feature f defined */
   double feature[LIDARWX_FEATURE_COUNT]; /* 0.0 where not valid */
   int32_t feature_q[LIDARWX_FEATURE_COUNT]; /* as the model quantised them */
-  uint8_t weather;                          /* LIDARWX_WEATHER_CLEAR/RAIN/FOG: the largest score */
-  uint8_t assessable; /* 0: the novelty check found the frame unlike the training data */
-  uint8_t novelty_reason;
-  uint8_t novelty_feature;
-  int32_t novelty_distance_q16;
+  uint8_t weather;        /* LIDARWX_WEATHER_CLEAR/RAIN/FOG: the largest score, assessable or not */
+  uint8_t assessable;     /* 0: the novelty check found the frame unlike the training data */
+  uint8_t novelty_reason; /* lidarwx::NoveltyReason; 0: none */
+  uint8_t novelty_feature;      /* the feature that contributed most */
+  int32_t novelty_distance_q16; /* min over the classes of d^2, Q16.16 */
   uint16_t confidence_q16;
   uint16_t probability_q16[LIDARWX_CLASS_COUNT];
   int64_t score_q32[LIDARWX_CLASS_COUNT]; /* margins, Q32.32 */
@@ -196,17 +200,13 @@ typedef struct lidarwx_frame_result {
 } lidarwx_frame_result_t;
 
 /* Called inside lidarwx_task_feed or lidarwx_task_step for every frame completed, after its
- * classification; *frame is valid during the call only. Must return at once and must not
- * call the task. */
+ * classification; *frame (on the stack of that call) is valid during the call only. Must
+ * return at once and must not call the task. */
 typedef void (*lidarwx_frame_observer_fn)(void* context, const lidarwx_frame_result_t* frame);
 
 /* Sets (NULL: removes) the task's frame observer. lidarwx_task_init removes it. */
 int lidarwx_task_set_frame_observer(lidarwx_task_t* task, lidarwx_frame_observer_fn observer,
                                     void* context);
-
-/* Either pointer may be NULL. */
-int lidarwx_task_read_counters(const lidarwx_task_t* task, lidarwx_counters_t* decode,
-                               lidarwx_task_counters_t* counters);
 
 #ifdef __cplusplus
 }
