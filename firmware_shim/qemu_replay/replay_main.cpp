@@ -38,7 +38,8 @@ constexpr std::size_t kMaxRecords = 100000;
 class Out {
  public:
   Out& str(const char* s) {
-    for (std::size_t i = 0; s[i] != '\0' && i < 256U; ++i) {
+    const std::size_t n = std::strlen(s);  // the driver's own NUL-terminated texts
+    for (std::size_t i = 0; i < n; ++i) {
       chr(s[i]);
     }
     return *this;
