@@ -50,7 +50,9 @@ echo "== Cortex-M7 golden replay on QEMU mps2-an500 (-icount shift=0) =="
 # Each image's output against tests/data/m7/<stream>.expected.txt; -V shows the images'
 # "measure:" lines (instructions per packet, stack high-water mark), left out of the comparison.
 replay_log=build/arm-m7/replay-ctest.log
-if (cd build/arm-m7 && ctest -V --no-tests=error -R '^replay_golden_' -j "$jobs") \
+# (replay_golden_reports_differences_qemu_m7, which must see a difference, runs on its own.)
+if (cd build/arm-m7 && ctest -V --no-tests=error -R '^replay_golden_' -E 'reports_differences' \
+      -j "$jobs" && ctest --output-on-failure --no-tests=error -R 'reports_differences') \
     >"$replay_log" 2>&1; then
   grep -E '^[0-9]+: (measure: (stream|instructions|max|stack)|compare_output)|tests passed' \
     "$replay_log"
