@@ -70,6 +70,19 @@ if(LIDARWX_ASSERTS STREQUAL "auto")
 elseif(LIDARWX_ASSERTS)
   target_compile_definitions(lidarwx_device PUBLIC LIDARWX_ENABLE_ASSERTS)
 endif()
+# Sine/cosine (include/lidarwx/trig_table.hpp): the 36 KB quarter-wave table, or compact
+# tables of 3.4 KB that return the same bits at a few more instructions per lookup
+# (docs/performance.md, "Flash"). PUBLIC: every user of the header must see the same choice.
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set(LIDARWX_COMPACT_TRIG_DEFAULT ON)
+else()
+  set(LIDARWX_COMPACT_TRIG_DEFAULT OFF)
+endif()
+option(LIDARWX_COMPACT_TRIG "Compact sine/cosine tables (default ON on bare-metal builds)"
+       ${LIDARWX_COMPACT_TRIG_DEFAULT})
+if(LIDARWX_COMPACT_TRIG)
+  target_compile_definitions(lidarwx_device PUBLIC LIDARWX_COMPACT_TRIG)
+endif()
 set_target_properties(lidarwx_device PROPERTIES OUTPUT_NAME lidarwx EXPORT_NAME device)
 target_include_directories(lidarwx_device PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
