@@ -8,9 +8,9 @@
 #include "lidarwx/sensor_pipeline.hpp"
 #include "lidarwx/weather_model.hpp"
 
-/// The C handle of a model: a pointer to its image in flash.
+/// The C handle of a model: a pointer to its compiled image in flash.
 struct lidarwx_model {
-  const lidarwx::ModelImage* image;
+  const lidarwx::CompiledModel* image;
 };
 
 namespace lidarwx::c_shim {

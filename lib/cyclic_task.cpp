@@ -19,9 +19,9 @@ vlp16::ReturnMode forced_mode(vlp16::ReturnModeSetting setting, bool* forced) {
 }
 
 // What can be decided before any packet: the tables and the configured pipeline.
-ModelCheck check_model_against_config(const ModelImage& model, const PipelineConfig& pipeline) {
-  const ModelIdentity& identity = model.identity;
-  if (!tables_in_range(model.tables)) {
+ModelCheck check_model_against_config(const ModelIdentity& identity, bool tables_ok,
+                                      const PipelineConfig& pipeline) {
+  if (!tables_ok) {
     return ModelCheck::out_of_range;
   }
   if (identity.feature_version != kFeatureDefinitionVersion) {
@@ -67,16 +67,42 @@ Status validate(const CyclicTaskConfig& config) {
   return Status::ok;
 }
 
-Status CyclicTask::configure(const CyclicTaskConfig& config) { return configure(config, nullptr); }
+Status CyclicTask::configure(const CyclicTaskConfig& config) {
+  return configure_with(config, nullptr, nullptr);
+}
 
 Status CyclicTask::configure(const CyclicTaskConfig& config, const ModelImage* model) {
+  return configure_with(config, model, nullptr);
+}
+
+Status CyclicTask::configure(const CyclicTaskConfig& config, const CompiledModel* model) {
+  return configure_with(config, nullptr, model);
+}
+
+const ModelIdentity& CyclicTask::model_identity() const {
+  return compiled_ != nullptr ? compiled_->identity : model_->identity;
+}
+
+std::uint8_t CyclicTask::model_regression_heads() const {
+  return compiled_ != nullptr ? compiled_->tables.regression_heads
+                              : model_->tables.regression_heads;
+}
+
+Status CyclicTask::configure_with(const CyclicTaskConfig& config, const ModelImage* image,
+                                  const CompiledModel* compiled) {
   if (validate(config) != Status::ok) {
     return Status::invalid_argument;
   }
   config_ = config;
-  model_ = model;
+  model_ = image;
+  compiled_ = compiled;
   configured_model_check_ =
-      model != nullptr ? check_model_against_config(*model, config.pipeline) : ModelCheck::ok;
+      has_model() ? check_model_against_config(
+                        model_identity(),
+                        compiled != nullptr ? tables_in_range(compiled->tables, compiled->novelty)
+                                            : tables_in_range(image->tables),
+                        config.pipeline)
+                  : ModelCheck::ok;
   model_check_ = configured_model_check_;
   if (pipeline_.configure(config.pipeline) != Status::ok ||
       tracker_.configure(config.tracker) != Status::ok) {
@@ -85,8 +111,8 @@ Status CyclicTask::configure(const CyclicTaskConfig& config, const ModelImage* m
     return Status::invalid_argument;
   }
   tracker_.set_fault(false);
-  const bool usable = model != nullptr && configured_model_check_ == ModelCheck::ok;
-  tracker_.set_model(usable, usable ? model->tables.regression_heads : std::uint8_t{0});
+  const bool usable = has_model() && configured_model_check_ == ModelCheck::ok;
+  tracker_.set_model(usable, usable ? model_regression_heads() : std::uint8_t{0});
   encoder_.reset();
   schedule_started_ = false;
   last_status_encoded_ = 0;
@@ -107,18 +133,19 @@ void CyclicTask::note_deadline_miss(std::uint32_t n) {
 }
 
 bool CyclicTask::model_usable_for(const FrameInfo& info) {
-  if (model_ == nullptr || configured_model_check_ != ModelCheck::ok) {
+  if (!has_model() || configured_model_check_ != ModelCheck::ok) {
     return false;
   }
   ModelCheck check = ModelCheck::ok;
-  if (info.sensor != model_->identity.sensor) {
+  const ModelIdentity& identity = model_identity();
+  if (info.sensor != identity.sensor) {
     check = ModelCheck::sensor_mismatch;
-  } else if (info.return_mode != model_->identity.return_mode) {
+  } else if (info.return_mode != identity.return_mode) {
     check = ModelCheck::return_mode_mismatch;
   }
   model_check_ = check;
   const bool usable = check == ModelCheck::ok;
-  tracker_.set_model(usable, usable ? model_->tables.regression_heads : std::uint8_t{0});
+  tracker_.set_model(usable, usable ? model_regression_heads() : std::uint8_t{0});
   if (!usable) {
     count_up(counters_.model_mismatch_frames);
   }
@@ -134,8 +161,13 @@ void CyclicTask::handle_frame(const FrameResult& frame, StepReport& report) {
   bool classified = false;
   if (model_usable_for(frame.info)) {
     QuantizedFeatures quantized{};
-    quantize_features(frame.features, model_->tables, quantized, nullptr);
-    decision = classify(quantized, model_->tables);
+    if (compiled_ != nullptr) {
+      quantize_features(frame.features, compiled_->tables, quantized, nullptr);
+      decision = classify(quantized, compiled_->tables, compiled_->novelty);
+    } else {
+      quantize_features(frame.features, model_->tables, quantized, nullptr);
+      decision = classify(quantized, model_->tables);
+    }
     classified = true;
     last_saturated_features_ = decision.saturated_features;
     last_novelty_ = decision.novelty;
@@ -296,7 +328,7 @@ DiagnosticCounters CyclicTask::diagnostics() const {
   c.can_send_failed = counters_.send_failed;
   c.datagram_budget_exhausted = counters_.datagram_budget_exhausted;
   c.frames_superseded = counters_.frames_superseded;
-  c.model_check = model_ == nullptr ? kModelCheckNoModel : static_cast<std::uint8_t>(model_check_);
+  c.model_check = !has_model() ? kModelCheckNoModel : static_cast<std::uint8_t>(model_check_);
   c.timeline_resyncs = d.timeline_resyncs;
   c.reordered_packets = d.reordered_packets;
   c.output_faults = output_faults_;

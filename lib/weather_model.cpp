@@ -208,7 +208,48 @@ const char* to_string(ModelCheck check) {
   return "unknown model check";
 }
 
+namespace {
+
+// The tables classify() reads, from a LinearWeatherModel or a LinearWeatherCore alike (the
+// same members): one implementation for both, no copy.
+struct Tables {
+  const std::array<FeatureScaling, kFeatureCount>& scaling;
+  const std::array<LinearHead, kClassCount>& classes;
+  const std::array<std::int32_t, kClassCount>& calibration_q16;
+  std::uint8_t regression_heads;
+  const LinearHead& log2_mor;
+  const LinearHead& rain_rate;
+  const RegressionIntervals& intervals;
+};
+
+template <typename Model>
+Tables tables_of(const Model& m) {
+  return {m.scaling,  m.classes,   m.calibration_q16, m.regression_heads,
+          m.log2_mor, m.rain_rate, m.intervals};
+}
+
+bool tables_in_range(const Tables& model, const NoveltyView& novelty);
+void quantize_scaled(const FeatureVector& features,
+                     const std::array<FeatureScaling, kFeatureCount>& scaling,
+                     QuantizedFeatures& out, std::uint32_t* clipped);
+std::array<std::uint16_t, kClassCount> probabilities(
+    const std::array<std::int64_t, kClassCount>& score,
+    const std::array<std::int32_t, kClassCount>& calibration_q16);
+WeatherDecision classify(const QuantizedFeatures& features, const Tables& model,
+                         const NoveltyView& novelty);
+
+}  // namespace
+
 bool tables_in_range(const LinearWeatherModel& model) {
+  return tables_in_range(tables_of(model), novelty_view(model.novelty));
+}
+
+bool tables_in_range(const LinearWeatherCore& model, const NoveltyView& novelty) {
+  return tables_in_range(tables_of(model), novelty);
+}
+
+namespace {
+bool tables_in_range(const Tables& model, const NoveltyView& novelty) {
   for (const FeatureScaling& s : model.scaling) {
     if (s.exponent < kMinFeatureExponent || s.exponent > kMaxFeatureExponent ||
         s.shift > kMaxScaleShift) {
@@ -216,7 +257,7 @@ bool tables_in_range(const LinearWeatherModel& model) {
     }
   }
   if ((model.regression_heads & ~(kHeadLog2Mor | kHeadRainRate | kHeadIntervals)) != 0 ||
-      !novelty_in_range(model.novelty)) {
+      !novelty_in_range(novelty)) {
     return false;
   }
   const RegressionIntervals& i = model.intervals;
@@ -230,6 +271,7 @@ bool tables_in_range(const LinearWeatherModel& model) {
          i.rain_high_q16 >= 0 && i.log2_mor_high_q16 <= kMaxLog2MorQ16 &&
          i.log2_mor_low_q16 >= -kMaxLog2MorQ16;
 }
+}  // namespace
 
 std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped) {
   const int e = frac_bits < -62 ? -62 : (frac_bits > 62 ? 62 : frac_bits);
@@ -256,13 +298,26 @@ std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped
 
 void quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
                        QuantizedFeatures& out, std::uint32_t* clipped) {
+  quantize_scaled(features, model.scaling, out, clipped);
+}
+
+void quantize_features(const FeatureVector& features, const LinearWeatherCore& model,
+                       QuantizedFeatures& out, std::uint32_t* clipped) {
+  quantize_scaled(features, model.scaling, out, clipped);
+}
+
+namespace {
+void quantize_scaled(const FeatureVector& features,
+                     const std::array<FeatureScaling, kFeatureCount>& scaling,
+                     QuantizedFeatures& out, std::uint32_t* clipped) {
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
-    const FeatureScaling& s = model.scaling[f];
+    const FeatureScaling& s = scaling[f];
     out.x_q[f] = features.valid(static_cast<Feature>(f))
                      ? quantize_weight(features.value[f], s.exponent, clipped)
                      : s.fill_q;
   }
 }
+}  // namespace
 
 std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling, std::uint8_t* saturated) {
   const std::int64_t d = static_cast<std::int64_t>(x_q) - scaling.mean_q;  // |d| < 2^32
@@ -294,13 +349,24 @@ std::uint32_t exp2_neg_q30(std::uint32_t u_q16) {
 
 std::array<std::uint16_t, kClassCount> calibrated_probabilities(
     const std::array<std::int64_t, kClassCount>& score, const LinearWeatherModel& model) {
+  return probabilities(score, model.calibration_q16);
+}
+
+std::array<std::uint16_t, kClassCount> calibrated_probabilities(
+    const std::array<std::int64_t, kClassCount>& score, const LinearWeatherCore& model) {
+  return probabilities(score, model.calibration_q16);
+}
+
+namespace {
+std::array<std::uint16_t, kClassCount> probabilities(
+    const std::array<std::int64_t, kClassCount>& score,
+    const std::array<std::int32_t, kClassCount>& calibration_q16) {
   std::array<std::int32_t, kClassCount> l{};
   std::int32_t l_max = INT32_MIN;
   for (std::size_t c = 0; c < kClassCount; ++c) {
     const std::int64_t margin_q16 =
         saturate<std::int32_t>(round_shift(score[c], kScoreFracBits - 16));
-    l[c] =
-        saturate<std::int32_t>(round_shift(margin_q16 * model.calibration_q16[c], 16));  // < 2^62
+    l[c] = saturate<std::int32_t>(round_shift(margin_q16 * calibration_q16[c], 16));  // < 2^62
     l_max = l[c] > l_max ? l[c] : l_max;
   }
   std::array<std::uint64_t, kClassCount> e{};
@@ -317,8 +383,20 @@ std::array<std::uint16_t, kClassCount> calibrated_probabilities(
   }
   return p;
 }
+}  // namespace
 
 WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherModel& model) {
+  return classify(features, tables_of(model), novelty_view(model.novelty));
+}
+
+WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherCore& model,
+                         const NoveltyView& novelty) {
+  return classify(features, tables_of(model), novelty);
+}
+
+namespace {
+WeatherDecision classify(const QuantizedFeatures& features, const Tables& model,
+                         const NoveltyView& novelty) {
   WeatherDecision d;
   std::array<std::int32_t, kFeatureCount> z{};
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
@@ -331,12 +409,12 @@ WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherM
       best = c;
     }
   }
-  d.probability_q16 = calibrated_probabilities(d.score, model);
+  d.probability_q16 = probabilities(d.score, model.calibration_q16);
   // The paper's rule, the argmax. Whether a weak frame may raise an alarm is the status
   // layer's policy (HysteresisConfig::min_confidence_q16), not the classifier's.
   d.cls = static_cast<WeatherClass>(best);
   d.confidence_q16 = d.probability_q16[best];
-  d.novelty = assess_novelty(z, model.novelty);
+  d.novelty = assess_novelty(z, novelty);
   if (!d.novelty.assessable) {
     d.confidence_q16 = 0;  // unlike the training data: no confident class, no quantities
     return d;
@@ -365,6 +443,7 @@ WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherM
   }
   return d;
 }
+}  // namespace
 
 // ---- model file ---------------------------------------------------------------------------
 
@@ -533,6 +612,67 @@ ModelCheck parse_model(const std::uint8_t* data, std::size_t size, const ModelId
     *out = m;
   }
   return ModelCheck::ok;
+}
+
+void expand_model(const CompiledModel& compiled, ModelImage* out) {
+  if (out == nullptr) {
+    return;
+  }
+  out->identity = compiled.identity;
+  const LinearWeatherCore& core = compiled.tables;
+  LinearWeatherModel& m = out->tables;
+  m.scaling = core.scaling;
+  m.classes = core.classes;
+  m.calibration_q16 = core.calibration_q16;
+  m.regression_heads = core.regression_heads;
+  m.log2_mor = core.log2_mor;
+  m.rain_rate = core.rain_rate;
+  m.intervals = core.intervals;
+  NoveltyModel& n = out->tables.novelty;
+  n = NoveltyModel{};
+  const NoveltyView& v = compiled.novelty;
+  n.distance_threshold_q16 = v.distance_threshold_q16;
+  if (v.z_min_q16 != nullptr && v.z_max_q16 != nullptr) {
+    n.z_min_q16 = *v.z_min_q16;
+    n.z_max_q16 = *v.z_max_q16;
+  }
+  const std::size_t count = v.feature_count <= kFeatureCount ? v.feature_count : 0U;
+  for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
+    if (count == 0U || v.features == nullptr || v.mean_q16[c] == nullptr ||
+        v.whiten_q16[c] == nullptr) {
+      continue;
+    }
+    NoveltyGaussian& g = n.classes[c];
+    for (std::size_t p = 0; p < count; ++p) {
+      const std::size_t f = v.features[p];
+      if (f >= kFeatureCount) {
+        continue;  // not a feature (novelty_in_range rejects such a view)
+      }
+      g.mean_q16[f] = v.mean_q16[c][p];
+      for (std::size_t q = 0; q <= p; ++q) {
+        const std::size_t k = v.features[q];
+        if (k <= f) {  // ascending in a valid view
+          g.whiten_q16[novelty_triangle_index(f, k)] =
+              v.whiten_q16[c][novelty_triangle_index(p, q)];
+        }
+      }
+    }
+  }
+}
+
+CompiledModel compiled_view(const ModelImage& image) {
+  CompiledModel c;
+  c.identity = image.identity;
+  const LinearWeatherModel& m = image.tables;
+  c.tables.scaling = m.scaling;
+  c.tables.classes = m.classes;
+  c.tables.calibration_q16 = m.calibration_q16;
+  c.tables.regression_heads = m.regression_heads;
+  c.tables.log2_mor = m.log2_mor;
+  c.tables.rain_rate = m.rain_rate;
+  c.tables.intervals = m.intervals;
+  c.novelty = novelty_view(m.novelty);
+  return c;
 }
 
 }  // namespace lidarwx

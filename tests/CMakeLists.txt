@@ -69,7 +69,8 @@ lidarwx_test(lidarwx_unit_tests
   device/test_roi_return_test.cpp
   device/test_pipeline_config.cpp
   device/test_weather_model.cpp
-  device/test_novelty_detector.cpp)
+  device/test_novelty_detector.cpp
+  device/test_compiled_model.cpp)
 
 target_link_libraries(lidarwx_unit_tests PRIVATE lidarwx_firmware_shim)  # the C API's window
 

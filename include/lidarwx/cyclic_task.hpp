@@ -23,10 +23,10 @@
 //      one (counted as superseded; the receiver sees the alive counter skip one value).
 // Work per step: O(max_datagrams_per_step * 384) returns plus at most three sends.
 //
-// Model: the task keeps a pointer to a ModelImage (the model lives in flash or in a static the
-// caller owns and must outlive the task). No model, a model whose identity does not fit the
-// configuration, or frames from another sensor or return mode than the model's: the state
-// is MODEL_MISMATCH and frames are not classified.
+// Model: the task keeps a pointer to a ModelImage or a CompiledModel (the model lives in flash
+// or in a static the caller owns and must outlive the task). No model, a model whose identity does
+// not fit the configuration, or frames from another sensor or return mode than the model's: the
+// state is MODEL_MISMATCH and frames are not classified.
 #pragma once
 
 #include <array>
@@ -132,6 +132,8 @@ class CyclicTask {
   /// unconfigured task does nothing in step()). A model that does not fit is no error
   /// here: the task runs and reports MODEL_MISMATCH; model_check() says why.
   Status configure(const CyclicTaskConfig& config, const ModelImage* model);
+  /// The same with a model compiled into flash (a generated model header).
+  Status configure(const CyclicTaskConfig& config, const CompiledModel* model);
   /// Without a model: MODEL_MISMATCH is reported.
   Status configure(const CyclicTaskConfig& config);
 
@@ -159,7 +161,7 @@ class CyclicTask {
   /// ok when the model fits the configuration (and, at run time, the last frame's sensor
   /// and return mode); meaningless without a model (has_model() false).
   ModelCheck model_check() const { return model_check_; }
-  bool has_model() const { return model_ != nullptr; }
+  bool has_model() const { return model_ != nullptr || compiled_ != nullptr; }
   /// What the next diagnostics frame would carry.
   DiagnosticCounters diagnostics() const;
   const CyclicTaskConfig& config() const { return config_; }
@@ -171,10 +173,17 @@ class CyclicTask {
   void schedule(MonotonicUs now, bool frame_ended);
   void send_pending(CanSink& sink, StepReport& report);
   bool model_usable_for(const FrameInfo& info);
+  Status configure_with(const CyclicTaskConfig& config, const ModelImage* image,
+                        const CompiledModel* compiled);
+  // The loaded model's parts (has_model() must be true).
+  const ModelIdentity& model_identity() const;
+  std::uint8_t model_regression_heads() const;
 
   CyclicTaskConfig config_{};
   bool configured_ = false;
+  // At most one of them: the model with every table, or a compiled one.
   const ModelImage* model_ = nullptr;
+  const CompiledModel* compiled_ = nullptr;
   ModelCheck configured_model_check_ = ModelCheck::ok;
   ModelCheck model_check_ = ModelCheck::ok;
 

@@ -61,6 +61,74 @@ struct NoveltyModel {
   std::array<NoveltyGaussian, kNoveltyClassCount> classes{};
 };
 
+/// Feature f at position f: the view of a full NoveltyModel lists every feature.
+constexpr std::array<std::uint8_t, kFeatureCount> make_all_novelty_features() {
+  std::array<std::uint8_t, kFeatureCount> all{};
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    all[f] = static_cast<std::uint8_t>(f);
+  }
+  return all;
+}
+inline constexpr std::array<std::uint8_t, kFeatureCount> kAllNoveltyFeatures =
+    make_all_novelty_features();
+
+/// The novelty tables as assess_novelty() reads them: the ranges of every feature, and the
+/// Gaussians over a list of U features (ascending) only, mean and whitening triangle indexed
+/// by the position in that list. A full NoveltyModel is the view with every feature
+/// (novelty_view); a compiled-in model (PackedNovelty) lists only the features that are
+/// active in some class: the others have zero rows and columns (novelty_in_range), so
+/// dropping them changes no result.
+struct NoveltyView {
+  std::int32_t distance_threshold_q16 = 0;
+  const std::array<std::int32_t, kFeatureCount>* z_min_q16 = nullptr;
+  const std::array<std::int32_t, kFeatureCount>* z_max_q16 = nullptr;
+  std::size_t feature_count = 0;                                   ///< U <= kFeatureCount
+  const std::uint8_t* features = nullptr;                          ///< U feature indexes, ascending
+  std::array<const std::int32_t*, kNoveltyClassCount> mean_q16{};  ///< U per class
+  std::array<const std::int32_t*, kNoveltyClassCount> whiten_q16{};  ///< U (U + 1) / 2
+};
+
+/// A model's novelty tables over U features (capacity chosen by the generated header).
+template <std::size_t U>
+struct PackedNovelty {
+  static_assert(U <= kFeatureCount, "at most every feature");
+  std::int32_t distance_threshold_q16 = 0;
+  std::array<std::int32_t, kFeatureCount> z_min_q16{};
+  std::array<std::int32_t, kFeatureCount> z_max_q16{};
+  std::array<std::uint8_t, U> features{};
+  std::array<std::array<std::int32_t, U>, kNoveltyClassCount> mean_q16{};
+  std::array<std::array<std::int32_t, U*(U + 1) / 2>, kNoveltyClassCount> whiten_q16{};
+};
+
+constexpr NoveltyView novelty_view(const NoveltyModel& model) {
+  NoveltyView v;
+  v.distance_threshold_q16 = model.distance_threshold_q16;
+  v.z_min_q16 = &model.z_min_q16;
+  v.z_max_q16 = &model.z_max_q16;
+  v.feature_count = kFeatureCount;
+  v.features = kAllNoveltyFeatures.data();
+  for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
+    v.mean_q16[c] = model.classes[c].mean_q16.data();
+    v.whiten_q16[c] = model.classes[c].whiten_q16.data();
+  }
+  return v;
+}
+
+template <std::size_t U>
+constexpr NoveltyView novelty_view(const PackedNovelty<U>& packed) {
+  NoveltyView v;
+  v.distance_threshold_q16 = packed.distance_threshold_q16;
+  v.z_min_q16 = &packed.z_min_q16;
+  v.z_max_q16 = &packed.z_max_q16;
+  v.feature_count = U;
+  v.features = packed.features.data();
+  for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
+    v.mean_q16[c] = packed.mean_q16[c].data();
+    v.whiten_q16[c] = packed.whiten_q16[c].data();
+  }
+  return v;
+}
+
 enum class NoveltyReason : std::uint8_t { none = 0, distance = 1, feature_range = 2 };
 const char* to_string(NoveltyReason reason);
 
@@ -73,9 +141,14 @@ struct NoveltyResult {
 
 /// True when the threshold is >= 0, every z_min <= z_max and every |mean| <= 128.0.
 bool novelty_in_range(const NoveltyModel& model);
+/// The same for a view; also: every table present, the features ascending and in range.
+bool novelty_in_range(const NoveltyView& view);
 
 /// The two checks on the standardised features z (Q16.16).
 NoveltyResult assess_novelty(const std::array<std::int32_t, kFeatureCount>& z,
                              const NoveltyModel& model);
+/// The same from a view: for a view of the same tables, the same result.
+NoveltyResult assess_novelty(const std::array<std::int32_t, kFeatureCount>& z,
+                             const NoveltyView& view);
 
 }  // namespace lidarwx

@@ -107,8 +107,21 @@ struct RegressionIntervals {
   std::int32_t rain_high_q16 = 0;      ///< ... of the 90th percentile
 };
 
-/// Constant tables of a model. A literal aggregate: firmware may write
-/// `constexpr LinearWeatherModel kModel = {...};` and keep it in flash.
+/// The tables of a model but its novelty block (the members of LinearWeatherModel without
+/// `novelty`): a CompiledModel holds them next to a view of its packed novelty tables.
+struct LinearWeatherCore {
+  std::array<FeatureScaling, kFeatureCount> scaling{};
+  std::array<LinearHead, kClassCount> classes{};            ///< indexed by WeatherClass
+  std::array<std::int32_t, kClassCount> calibration_q16{};  ///< log2(e) / T_c, Q15.16
+  std::uint8_t regression_heads = 0;  ///< kHeadLog2Mor | kHeadRainRate | kHeadIntervals
+  LinearHead log2_mor{};              ///< log2(MOR / 1 m), evaluated when the class is fog
+  LinearHead rain_rate{};             ///< mm/h, evaluated when the class is rain
+  RegressionIntervals intervals{};    ///< used when regression_heads has kHeadIntervals
+};
+
+/// Constant tables of a model, as a model file holds them (the novelty tables of every
+/// feature). A literal aggregate: firmware may write `constexpr LinearWeatherModel kModel =
+/// {...};` and keep it in flash; the generated model headers use the smaller CompiledModel.
 struct LinearWeatherModel {
   std::array<FeatureScaling, kFeatureCount> scaling{};
   std::array<LinearHead, kClassCount> classes{};            ///< indexed by WeatherClass
@@ -123,6 +136,7 @@ struct LinearWeatherModel {
 /// True when every exponent, shift and head flag lies in its documented range.
 /// And the novelty tables pass novelty_in_range().
 bool tables_in_range(const LinearWeatherModel& model);
+bool tables_in_range(const LinearWeatherCore& model, const NoveltyView& novelty);
 
 /// Features in their per-feature Q formats (x_q), invalid ones replaced by fill_q.
 struct QuantizedFeatures {
@@ -137,6 +151,8 @@ std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped
 /// x_q of every feature (fill_q where the valid bit is clear); *clipped, an optional counter
 /// (null: not counted), counts saturated values. Time: O(kFeatureCount).
 void quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
+                       QuantizedFeatures& out, std::uint32_t* clipped);
+void quantize_features(const FeatureVector& features, const LinearWeatherCore& model,
                        QuantizedFeatures& out, std::uint32_t* clipped);
 
 struct WeatherDecision {
@@ -167,10 +183,16 @@ std::int32_t standardize(std::int32_t x_q, const FeatureScaling& scaling, std::u
 /// Integer-only evaluation of the model, with the novelty checks (novelty_detector.hpp).
 /// Time: O(kFeatureCount * 5) plus the novelty's O(kFeatureCount^2 * 3 / 2), stack only.
 WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherModel& model);
+/// The same with the novelty tables from a view (for a view of the same tables, the same
+/// decision): how a CompiledModel is evaluated.
+WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherCore& model,
+                         const NoveltyView& novelty);
 
 /// Softmax of the calibrated margins (see the header comment) in Q0.16.
 std::array<std::uint16_t, kClassCount> calibrated_probabilities(
     const std::array<std::int64_t, kClassCount>& score, const LinearWeatherModel& model);
+std::array<std::uint16_t, kClassCount> calibrated_probabilities(
+    const std::array<std::int64_t, kClassCount>& score, const LinearWeatherCore& model);
 
 /// 2^(-u / 65536) in Q2.30 for u >= 0 (0 when u >= 31 * 65536). Table + interpolation.
 std::uint32_t exp2_neg_q30(std::uint32_t u_q16);
@@ -194,6 +216,25 @@ struct ModelImage {
   ModelIdentity identity{};
   LinearWeatherModel tables{};
 };
+
+/// A model compiled into flash by a generated model header (`lidarwx model-header`): the
+/// same decisions as the ModelImage of its file, but the novelty tables only for the
+/// features the model uses (PackedNovelty, which the header defines next to it; the view
+/// points there). CyclicTask takes either.
+struct CompiledModel {
+  ModelIdentity identity{};
+  LinearWeatherCore tables{};
+  NoveltyView novelty{};
+};
+
+/// The ModelImage of a compiled model: every table as the model file holds it (features
+/// the packed novelty tables leave out get zero means and whitening rows).
+void expand_model(const CompiledModel& compiled, ModelImage* out);
+
+/// A CompiledModel of a ModelImage's tables (copied) and a view of its novelty tables: the
+/// image must outlive it. For a model read into RAM where a CompiledModel is expected (the
+/// C task API's model handle).
+CompiledModel compiled_view(const ModelImage& image);
 
 /// 1: 16 features (652 bytes); 2: kFeatureCount features; 3: + the interval and novelty blocks.
 inline constexpr std::uint16_t kModelFormatVersion = 3;

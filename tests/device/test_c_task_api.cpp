@@ -26,7 +26,8 @@ const ModelImage& test_model_image() {
   return image;
 }
 const lidarwx_model_t* test_model() {
-  static const lidarwx_model handle{&test_model_image()};
+  static const CompiledModel compiled = compiled_view(test_model_image());
+  static const lidarwx_model handle{&compiled};
   return &handle;
 }
 
@@ -117,6 +118,15 @@ std::vector<CanFrame> reference_frames(const Stream& s, const ModelImage* model,
     out.push_back(f.frame);
   }
   return out;
+}
+
+// A compiled-in model: the reference runs its expanded ModelImage (every table as in the
+// model file), so the C task with the packed tables is checked against the full ones.
+std::vector<CanFrame> reference_frames(const Stream& s, const CompiledModel* model,
+                                       MonotonicUs until) {
+  static ModelImage image;
+  expand_model(*model, &image);
+  return reference_frames(s, &image, until);
 }
 
 void expect_same_frames(const std::vector<CanFrame>& reference, const CFrames& c) {

@@ -1,6 +1,7 @@
 // lidarwx model-header FILE.lwxm --name NAME --out FILE.hpp: a model as constexpr C++ tables,
 // so firmware can compile it into flash. The file is checked (CRC, ranges) before anything
 // is written; the identity travels with the tables and the CRC of the source file.
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <fstream>
@@ -33,20 +34,91 @@ void values(std::ostringstream& o, const std::array<std::int32_t, N>& v) {
   o << "}}";
 }
 
-void novelty(std::ostringstream& o, const NoveltyModel& n) {
-  o << "    {" << n.distance_threshold_q16 << ",  // novelty: d^2 threshold, Q16.16\n     ";
-  values(o, n.z_min_q16);
-  o << ",\n     ";
-  values(o, n.z_max_q16);
-  o << ",\n     {{\n";
-  for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
-    o << "         {";
-    values(o, n.classes[c].mean_q16);
-    o << ",\n          ";
-    values(o, n.classes[c].whiten_q16);
-    o << "},  // " << to_string(static_cast<WeatherClass>(c)) << "\n";
+template <typename T>
+void list(std::ostringstream& o, const std::vector<T>& v) {
+  o << "{{";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    o << (i ? ", " : "") << +v[i];
   }
-  o << "     }}}";
+  o << "}}";
+}
+
+// The features the novelty tables keep: every feature with a nonzero whitening diagonal or
+// mean in some class. The others have zero rows and columns (novelty_in_range, checked by
+// parse_model) and zero means, so the packed tables expand to exactly the file's.
+std::vector<std::uint8_t> novelty_features(const NoveltyModel& n) {
+  std::vector<std::uint8_t> features;
+  for (std::size_t f = 0; f < kFeatureCount; ++f) {
+    bool used = false;
+    for (const NoveltyGaussian& g : n.classes) {
+      used = used || g.whiten_q16[novelty_triangle_index(f, f)] != 0 || g.mean_q16[f] != 0;
+    }
+    if (used) {
+      features.push_back(static_cast<std::uint8_t>(f));
+    }
+  }
+  return features;
+}
+
+struct Packed {
+  std::vector<std::uint8_t> features;
+  std::array<std::vector<std::int32_t>, kNoveltyClassCount> mean;
+  std::array<std::vector<std::int32_t>, kNoveltyClassCount> whiten;
+};
+
+Packed pack(const NoveltyModel& n) {
+  Packed p;
+  p.features = novelty_features(n);
+  for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
+    const NoveltyGaussian& g = n.classes[c];
+    for (std::size_t i = 0; i < p.features.size(); ++i) {
+      p.mean[c].push_back(g.mean_q16[p.features[i]]);
+      for (std::size_t j = 0; j <= i; ++j) {
+        p.whiten[c].push_back(g.whiten_q16[novelty_triangle_index(p.features[i], p.features[j])]);
+      }
+    }
+  }
+  return p;
+}
+
+NoveltyView view_of(const Packed& p, const NoveltyModel& n) {
+  NoveltyView v;
+  v.distance_threshold_q16 = n.distance_threshold_q16;
+  v.z_min_q16 = &n.z_min_q16;
+  v.z_max_q16 = &n.z_max_q16;
+  v.feature_count = p.features.size();
+  v.features = p.features.data();
+  for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
+    v.mean_q16[c] = p.mean[c].data();
+    v.whiten_q16[c] = p.whiten[c].data();
+  }
+  return v;
+}
+
+void novelty(std::ostringstream& o, const NoveltyModel& n, const Packed& p,
+             const std::string& name) {
+  o << "/// The novelty tables for the " << p.features.size()
+    << " features the model uses (the file has them for all " << kFeatureCount << ").\n"
+    << "inline constexpr PackedNovelty<" << p.features.size() << "> k" << name
+    << "Novelty = {\n    " << n.distance_threshold_q16 << ",  // d^2 threshold, Q16.16\n    ";
+  values(o, n.z_min_q16);
+  o << ",\n    ";
+  values(o, n.z_max_q16);
+  o << ",\n    ";
+  list(o, p.features);
+  o << ",  // features\n    {{\n";
+  for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
+    o << "        ";
+    list(o, p.mean[c]);
+    o << ",  // mean: " << to_string(static_cast<WeatherClass>(c)) << "\n";
+  }
+  o << "    }},\n    {{\n";
+  for (std::size_t c = 0; c < kNoveltyClassCount; ++c) {
+    o << "        ";
+    list(o, p.whiten[c]);
+    o << ",  // whitening: " << to_string(static_cast<WeatherClass>(c)) << "\n";
+  }
+  o << "    }}};\n\n";
 }
 
 }  // namespace
@@ -60,10 +132,12 @@ std::string model_header_text(const LinearWeatherModel& m, const ModelIdentity& 
     << "#pragma once\n\n#include \"lidarwx/weather_model.hpp\"\n\nnamespace lidarwx::models {\n\n";
   char crc_text[16];
   std::snprintf(crc_text, sizeof crc_text, "0x%08" PRIX32 "U", crc);
+  const Packed packed = pack(m.novelty);
   o << "/// CRC-32 of the model file these tables come from.\n"
-    << "inline constexpr std::uint32_t k" << name << "FileCrc = " << crc_text << ";\n\n"
-    << "/// The model and the identity it was trained for.\n"
-    << "inline constexpr ModelImage k" << name << " = {\n"
+    << "inline constexpr std::uint32_t k" << name << "FileCrc = " << crc_text << ";\n\n";
+  novelty(o, m.novelty, packed, name);
+  o << "/// The model and the identity it was trained for.\n"
+    << "inline constexpr CompiledModel k" << name << " = {\n"
     << "  {static_cast<SensorModel>(" << int(id.sensor) << "), static_cast<vlp16::ReturnMode>(0x"
     << std::hex << int(id.return_mode) << std::dec << "),\n"
     << "   RoiBox{" << id.roi.x_min_mm << ", " << id.roi.x_max_mm << ", " << id.roi.y_min_mm
@@ -92,8 +166,7 @@ std::string model_header_text(const LinearWeatherModel& m, const ModelIdentity& 
     << m.intervals.log2_mor_high_q16 << ", " << m.intervals.rain_low_q16 << ", "
     << m.intervals.rain_high_q16
     << "},  // intervals: log2(MOR) low, high; rain low, high (Q15.16)\n";
-  novelty(o, m.novelty);
-  o << "}};\n\n}  // namespace lidarwx::models\n";
+  o << "  },\n  novelty_view(k" << name << "Novelty)};\n\n}  // namespace lidarwx::models\n";
   return o.str();
 }
 
@@ -126,6 +199,24 @@ Command add_model_header_command(CLI::App& app) {
       std::fprintf(stderr, "lidarwx model-header: %s\n",
                    host::model_check_error(a->model, check, bytes.size()).c_str());
       return 1;
+    }
+    // The packed novelty tables must expand to exactly the file's: the same bytes again.
+    {
+      const Packed packed = pack(model.novelty);
+      const ModelImage file_image{identity, model};
+      CompiledModel compiled = compiled_view(file_image);
+      compiled.novelty = view_of(packed, model.novelty);
+      ModelImage back;
+      expand_model(compiled, &back);
+      std::vector<std::uint8_t> again(kModelFileSize);
+      std::size_t written = 0;
+      if (serialize_model(back.tables, back.identity, again.data(), again.size(), &written) !=
+              Status::ok ||
+          written != bytes.size() || !std::equal(again.begin(), again.end(), bytes.begin())) {
+        std::fprintf(stderr, "lidarwx model-header: %s: packed novelty tables differ\n",
+                     a->model.c_str());
+        return 1;
+      }
     }
     const std::size_t n = bytes.size();
     const std::uint32_t crc = static_cast<std::uint32_t>(bytes[n - 4]) |

@@ -251,9 +251,10 @@ int main(int argc, char** argv) {
 
   // The model: the shipped one for the return mode, or a file checked against its identity.
   const bool dual = cfg.return_mode == "dual";
-  const ModelImage* model = dual ? &models::kVlp16Dual : &models::kVlp16Strongest;
-  const ModelIdentity& identity = model->identity;
+  const CompiledModel* shipped = dual ? &models::kVlp16Dual : &models::kVlp16Strongest;
+  const ModelIdentity& identity = shipped->identity;
   static ModelImage loaded{};
+  const ModelImage* model = nullptr;  // a model file, else the shipped one
   if (!cfg.model_file.empty()) {
     // A model that cannot be read or does not fit is a run-time error (exit 1), as an
     // interface that cannot be opened; the option itself was well formed.
@@ -271,7 +272,9 @@ int main(int argc, char** argv) {
   task_cfg.host_time_offset_us =
       host::clock_now_us(CLOCK_REALTIME) - host::clock_now_us(CLOCK_MONOTONIC);
   static CyclicTask task;
-  if (task.configure(task_cfg, model) != Status::ok) {
+  const Status configured =
+      model != nullptr ? task.configure(task_cfg, model) : task.configure(task_cfg, shipped);
+  if (configured != Status::ok) {
     return config_error("command line", "task configuration rejected");
   }
 
