@@ -94,7 +94,8 @@ struct CompactFine {
 constexpr double kCompactPi = 3.14159265358979323846264338327950288;
 
 constexpr std::uint64_t round_to_unsigned(double value, double scale) {
-  return static_cast<std::uint64_t>(value * scale + 0.5);
+  const double half_up = value * scale + 0.5;  // value >= 0: round half up
+  return static_cast<std::uint64_t>(half_up);
 }
 
 // 1 - cos x without cancellation, x <= 0.011 rad: x^2/2 - x^4/24 + ...
