@@ -28,6 +28,7 @@
 #include "bench_cases.hpp"
 #include "lidarwx/cyclic_task.hpp"
 #include "lidarwx/lidarwx_task.h"
+#include "lidarwx/models/vlp16_strongest.hpp"
 #include "lidarwx/sensor_pipeline.hpp"
 
 namespace {
@@ -185,9 +186,11 @@ void print_sizes() {
               sizeof(lidarwx::SensorPipeline), lidarwx::kSensorPipelineBudgetBytes,
               sizeof(lidarwx_sensor_t));
   std::printf("Whole task: sizeof(lidarwx::CyclicTask) = %zu bytes (goal <= %zu; C storage "
-              "lidarwx_task_t %zu); model image %zu bytes of flash\n",
+              "lidarwx_task_t %zu); compiled strongest model %zu + %zu bytes of flash (ModelImage "
+              "%zu)\n",
               sizeof(lidarwx::CyclicTask), lidarwx::kCyclicTaskBudgetBytes, sizeof(lidarwx_task_t),
-              sizeof(lidarwx::ModelImage));
+              sizeof(lidarwx::models::kVlp16Strongest),
+              sizeof(lidarwx::models::kVlp16StrongestNovelty), sizeof(lidarwx::ModelImage));
   std::printf("  parts: PipelineConfig %zu, RoiPrefilter %zu, RoiAccumulator %zu, "
               "SensorDetector %zu,\n         DecodeCounters %zu, FrameInfo %zu, "
               "2 x FrameResult %zu (RoiMoments %zu + FeatureVector %zu + FrameInfo)\n",
