@@ -49,6 +49,14 @@ echo "== Cortex-M7 worst-case stack of the C task API (call graph of -fcallgraph
 python3_bin=python3
 [[ -x /usr/bin/python3 ]] && python3_bin=/usr/bin/python3
 "$python3_bin" tools/scripts/stack_bound.py build/arm-m7 --limit 2048
+echo "-- the example image's main (firmware_shim/m7_example.cpp) over the whole task:"
+objs=(build/arm-m7/CMakeFiles/lidarwx_device.dir
+      build/arm-m7/firmware_shim/CMakeFiles/lidarwx_firmware_shim.dir)
+"$python3_bin" tools/scripts/stack_bound.py "${objs[@]}" \
+  build/arm-m7/firmware_shim/CMakeFiles/lidarwx_m7_image.dir --root main --limit 2048
+echo "-- the QEMU replay image's main (its painted-stack high-water mark follows; the bound must be above it):"
+"$python3_bin" tools/scripts/stack_bound.py "${objs[@]}" \
+  build/arm-m7/firmware_shim/qemu_replay/CMakeFiles/lidarwx_replay_driver.dir --root main
 echo
 
 echo "== Cortex-M7 golden replay on QEMU mps2-an500 (-icount shift=0) =="
