@@ -39,7 +39,7 @@ typedef struct lidarwx_task {
   uint32_t magic; /* set by lidarwx_task_init, guards against use before init */
 } lidarwx_task_t;
 
-/* A weather model with the identity it was trained for (lidarwx::ModelImage), in flash.
+/* A weather model with the identity it was trained for (lidarwx::CompiledModel), in flash.
  * Each shipped model has its own function, so the linker keeps only the models used. */
 typedef struct lidarwx_model lidarwx_model_t;
 const lidarwx_model_t* lidarwx_model_vlp16_strongest(void); /* strongest or last return */
