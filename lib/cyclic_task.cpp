@@ -6,18 +6,6 @@
 namespace lidarwx {
 namespace {
 
-vlp16::ReturnMode forced_mode(vlp16::ReturnModeSetting setting, bool* forced) {
-  *forced = true;
-  switch (setting) {
-    case vlp16::ReturnModeSetting::strongest: return vlp16::ReturnMode::strongest;
-    case vlp16::ReturnModeSetting::last: return vlp16::ReturnMode::last;
-    case vlp16::ReturnModeSetting::dual: return vlp16::ReturnMode::dual;
-    case vlp16::ReturnModeSetting::from_packet: break;
-  }
-  *forced = false;
-  return vlp16::ReturnMode::strongest;
-}
-
 // What can be decided before any packet: the tables and the configured pipeline.
 ModelCheck check_model_against_config(const ModelImage& model, const PipelineConfig& pipeline) {
   const ModelIdentity& identity = model.identity;
@@ -30,9 +18,8 @@ ModelCheck check_model_against_config(const ModelImage& model, const PipelineCon
   if (pipeline.sensor != SensorModel::unknown && pipeline.sensor != identity.sensor) {
     return ModelCheck::sensor_mismatch;
   }
-  bool forced = false;
-  const vlp16::ReturnMode mode = forced_mode(pipeline.return_mode, &forced);
-  if (forced && mode != identity.return_mode) {
+  vlp16::ReturnMode mode = vlp16::ReturnMode::strongest;
+  if (vlp16::forced_return_mode(pipeline.return_mode, mode) && mode != identity.return_mode) {
     return ModelCheck::return_mode_mismatch;
   }
   if (!same_roi(pipeline.roi, identity.roi)) {

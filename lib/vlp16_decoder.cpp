@@ -1,20 +1,6 @@
 #include "lidarwx/vlp16_decoder.hpp"
 
 namespace lidarwx::vlp16 {
-namespace {
-
-bool mode_from_setting(ReturnModeSetting setting, ReturnMode* mode) {
-  switch (setting) {
-    case ReturnModeSetting::strongest: *mode = ReturnMode::strongest; return true;
-    case ReturnModeSetting::last: *mode = ReturnMode::last; return true;
-    case ReturnModeSetting::dual: *mode = ReturnMode::dual; return true;
-    case ReturnModeSetting::from_packet: return false;
-  }
-  return false;
-}
-
-}  // namespace
-
 PacketCheck check_position_packet(const std::uint8_t* payload, std::size_t size) {
   if (payload == nullptr || size != kPositionPacketSize) {
     return PacketCheck::wrong_size;
@@ -43,7 +29,7 @@ PacketCheck check_data_packet(const std::uint8_t* payload, std::size_t size,
   }
   const std::uint8_t mode_byte = payload[kReturnModeOffset];
   ReturnMode mode = ReturnMode::strongest;
-  if (mode_from_setting(setting, &mode)) {
+  if (forced_return_mode(setting, mode)) {
     // A configured mode decodes packets whose byte is unset or garbage (old firmware), but
     // never packets that clearly announce another mode.
     if (is_known_return_mode(mode_byte) && static_cast<ReturnMode>(mode_byte) != mode) {

@@ -140,13 +140,13 @@ void write_novelty(Writer& w, const NoveltyModel& n) {
   }
 }
 
-void read_novelty(Reader& r, NoveltyModel* n) {
-  n->distance_threshold_q16 = r.i32();
+void read_novelty(Reader& r, NoveltyModel& n) {
+  n.distance_threshold_q16 = r.i32();
   for (std::size_t f = 0; f < kFeatureCount; ++f) {
-    n->z_min_q16[f] = r.i32();
-    n->z_max_q16[f] = r.i32();
+    n.z_min_q16[f] = r.i32();
+    n.z_max_q16[f] = r.i32();
   }
-  for (NoveltyGaussian& g : n->classes) {
+  for (NoveltyGaussian& g : n.classes) {
     for (std::int32_t& m : g.mean_q16) {
       m = r.i32();
     }
@@ -508,7 +508,7 @@ ModelCheck parse_model(const std::uint8_t* data, std::size_t size, const ModelId
   m.intervals.log2_mor_high_q16 = r.i32();
   m.intervals.rain_low_q16 = r.i32();
   m.intervals.rain_high_q16 = r.i32();
-  read_novelty(r, &m.novelty);
+  read_novelty(r, m.novelty);
 
   if (!reserved_zero || !tables_in_range(m)) {
     return ModelCheck::out_of_range;

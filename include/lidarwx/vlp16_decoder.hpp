@@ -40,6 +40,17 @@ enum class ReturnModeSetting : std::uint8_t {
   dual,
 };
 
+/// The mode a setting forces (mode set, true); false for from_packet (mode untouched).
+constexpr bool forced_return_mode(ReturnModeSetting setting, ReturnMode& mode) {
+  switch (setting) {
+    case ReturnModeSetting::strongest: mode = ReturnMode::strongest; return true;
+    case ReturnModeSetting::last: mode = ReturnMode::last; return true;
+    case ReturnModeSetting::dual: mode = ReturnMode::dual; return true;
+    case ReturnModeSetting::from_packet: return false;
+  }
+  return false;
+}
+
 /// Azimuth groups of a checked packet: 12 blocks in single modes, 6 block pairs in dual mode.
 struct PacketLayout {
   ReturnMode mode;
