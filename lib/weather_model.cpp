@@ -210,46 +210,20 @@ const char* to_string(ModelCheck check) {
 
 namespace {
 
-// The tables classify() reads, from a LinearWeatherModel or a LinearWeatherCore alike (the
-// same members): one implementation for both, no copy.
-struct Tables {
-  const std::array<FeatureScaling, kFeatureCount>& scaling;
-  const std::array<LinearHead, kClassCount>& classes;
-  const std::array<std::int32_t, kClassCount>& calibration_q16;
-  std::uint8_t regression_heads;
-  const LinearHead& log2_mor;
-  const LinearHead& rain_rate;
-  const RegressionIntervals& intervals;
-};
-
-template <typename Model>
-Tables tables_of(const Model& m) {
-  return {m.scaling,  m.classes,   m.calibration_q16, m.regression_heads,
-          m.log2_mor, m.rain_rate, m.intervals};
-}
-
-bool tables_in_range(const Tables& model, const NoveltyView& novelty);
 void quantize_scaled(const FeatureVector& features,
                      const std::array<FeatureScaling, kFeatureCount>& scaling,
                      QuantizedFeatures& out, std::uint32_t* clipped);
 std::array<std::uint16_t, kClassCount> probabilities(
     const std::array<std::int64_t, kClassCount>& score,
     const std::array<std::int32_t, kClassCount>& calibration_q16);
-WeatherDecision classify(const QuantizedFeatures& features, const Tables& model,
-                         const NoveltyView& novelty);
 
 }  // namespace
 
 bool tables_in_range(const LinearWeatherModel& model) {
-  return tables_in_range(tables_of(model), novelty_view(model.novelty));
+  return tables_in_range(model, novelty_view(model.novelty));
 }
 
 bool tables_in_range(const LinearWeatherCore& model, const NoveltyView& novelty) {
-  return tables_in_range(tables_of(model), novelty);
-}
-
-namespace {
-bool tables_in_range(const Tables& model, const NoveltyView& novelty) {
   for (const FeatureScaling& s : model.scaling) {
     if (s.exponent < kMinFeatureExponent || s.exponent > kMaxFeatureExponent ||
         s.shift > kMaxScaleShift) {
@@ -271,7 +245,6 @@ bool tables_in_range(const Tables& model, const NoveltyView& novelty) {
          i.rain_high_q16 >= 0 && i.log2_mor_high_q16 <= kMaxLog2MorQ16 &&
          i.log2_mor_low_q16 >= -kMaxLog2MorQ16;
 }
-}  // namespace
 
 std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped) {
   const int e = frac_bits < -62 ? -62 : (frac_bits > 62 ? 62 : frac_bits);
@@ -294,11 +267,6 @@ std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped
   const std::int64_t whole = static_cast<std::int64_t>(magnitude);
   const std::int64_t r = whole + (magnitude - static_cast<double>(whole) >= 0.5 ? 1 : 0);
   return saturate<std::int32_t>(v < 0.0 ? -r : r);
-}
-
-void quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
-                       QuantizedFeatures& out, std::uint32_t* clipped) {
-  quantize_scaled(features, model.scaling, out, clipped);
 }
 
 void quantize_features(const FeatureVector& features, const LinearWeatherCore& model,
@@ -348,11 +316,6 @@ std::uint32_t exp2_neg_q30(std::uint32_t u_q16) {
 }
 
 std::array<std::uint16_t, kClassCount> calibrated_probabilities(
-    const std::array<std::int64_t, kClassCount>& score, const LinearWeatherModel& model) {
-  return probabilities(score, model.calibration_q16);
-}
-
-std::array<std::uint16_t, kClassCount> calibrated_probabilities(
     const std::array<std::int64_t, kClassCount>& score, const LinearWeatherCore& model) {
   return probabilities(score, model.calibration_q16);
 }
@@ -386,16 +349,10 @@ std::array<std::uint16_t, kClassCount> probabilities(
 }  // namespace
 
 WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherModel& model) {
-  return classify(features, tables_of(model), novelty_view(model.novelty));
+  return classify(features, model, novelty_view(model.novelty));
 }
 
 WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherCore& model,
-                         const NoveltyView& novelty) {
-  return classify(features, tables_of(model), novelty);
-}
-
-namespace {
-WeatherDecision classify(const QuantizedFeatures& features, const Tables& model,
                          const NoveltyView& novelty) {
   WeatherDecision d;
   std::array<std::int32_t, kFeatureCount> z{};
@@ -443,7 +400,6 @@ WeatherDecision classify(const QuantizedFeatures& features, const Tables& model,
   }
   return d;
 }
-}  // namespace
 
 // ---- model file ---------------------------------------------------------------------------
 

@@ -119,18 +119,12 @@ struct LinearWeatherCore {
   RegressionIntervals intervals{};    ///< used when regression_heads has kHeadIntervals
 };
 
-/// Constant tables of a model, as a model file holds them (the novelty tables of every
-/// feature). A literal aggregate: firmware may write `constexpr LinearWeatherModel kModel =
-/// {...};` and keep it in flash; the generated model headers use the smaller CompiledModel.
-struct LinearWeatherModel {
-  std::array<FeatureScaling, kFeatureCount> scaling{};
-  std::array<LinearHead, kClassCount> classes{};            ///< indexed by WeatherClass
-  std::array<std::int32_t, kClassCount> calibration_q16{};  ///< log2(e) / T_c, Q15.16
-  std::uint8_t regression_heads = 0;  ///< kHeadLog2Mor | kHeadRainRate | kHeadIntervals
-  LinearHead log2_mor{};              ///< log2(MOR / 1 m), evaluated when the class is fog
-  LinearHead rain_rate{};             ///< mm/h, evaluated when the class is rain
-  RegressionIntervals intervals{};    ///< used when regression_heads has kHeadIntervals
-  NoveltyModel novelty{};             ///< whether a frame is assessable at all
+/// Constant tables of a model, as a model file holds them: the core and the novelty tables
+/// of every feature. A literal aggregate: firmware may write `constexpr LinearWeatherModel
+/// kModel = {{core...}, novelty};` and keep it in flash; the generated model headers use
+/// the smaller CompiledModel (the core and packed novelty tables).
+struct LinearWeatherModel : LinearWeatherCore {
+  NoveltyModel novelty{};  ///< whether a frame is assessable at all
 };
 
 /// True when every exponent, shift and head flag lies in its documented range.
@@ -150,8 +144,7 @@ std::int32_t quantize_weight(double value, int frac_bits, std::uint32_t* clipped
 
 /// x_q of every feature (fill_q where the valid bit is clear); *clipped, an optional counter
 /// (null: not counted), counts saturated values. Time: O(kFeatureCount).
-void quantize_features(const FeatureVector& features, const LinearWeatherModel& model,
-                       QuantizedFeatures& out, std::uint32_t* clipped);
+/// A LinearWeatherModel converts to its core.
 void quantize_features(const FeatureVector& features, const LinearWeatherCore& model,
                        QuantizedFeatures& out, std::uint32_t* clipped);
 
@@ -189,8 +182,6 @@ WeatherDecision classify(const QuantizedFeatures& features, const LinearWeatherC
                          const NoveltyView& novelty);
 
 /// Softmax of the calibrated margins (see the header comment) in Q0.16.
-std::array<std::uint16_t, kClassCount> calibrated_probabilities(
-    const std::array<std::int64_t, kClassCount>& score, const LinearWeatherModel& model);
 std::array<std::uint16_t, kClassCount> calibrated_probabilities(
     const std::array<std::int64_t, kClassCount>& score, const LinearWeatherCore& model);
 

@@ -183,8 +183,7 @@ double to_double(std::int64_t score_q32) { return std::ldexp(static_cast<double>
 
 TEST(WeatherModel, IsALiteralTypeForFlash) {
   static_assert(std::is_trivially_copyable<LinearWeatherModel>::value, "flash table");
-  constexpr LinearWeatherModel kModel = {
-      {}, {}, {{94548, 94548, 94548}}, kHeadLog2Mor, {}, {}};
+  constexpr LinearWeatherModel kModel = {{{}, {}, {{94548, 94548, 94548}}, kHeadLog2Mor, {}, {}}};
   static_assert(kModel.calibration_q16[2] == 94548, "constexpr aggregate");
   constexpr LinearWeatherModel kBuilt = [] {
     LinearWeatherModel m{};
