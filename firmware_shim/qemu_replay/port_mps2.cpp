@@ -49,7 +49,7 @@ void port_write(const char* text, std::size_t n) {
 bool port_can_measure() { return true; }
 
 std::uint32_t port_ticks() {
-  if (!g_timer_started) {  // free-running down counter over the whole 32-bit range
+  if (!g_timer_started) {  // a down counter that wraps over the whole 32-bit range
     timer_reg(0x0) = 0U;
     timer_reg(0x8) = 0xFFFFFFFFU;  // RELOAD
     timer_reg(0x4) = 0xFFFFFFFFU;  // VALUE
