@@ -131,6 +131,45 @@ with tempfile.TemporaryDirectory() as tmp:
           got and all(r["class"] in ("clear", "not_assessable") for r in got),
           [(r["class"], r["novelty_reason"], r["novelty_distance"]) for r in got])
 
+    # Issue 12: the shipped models read no intensity (intensity-free feature set, class and
+    # regression heads): another sensor's intensity calibration cannot move a decision. Every
+    # intensity byte replaced by a pseudo-random one must leave every decision, score,
+    # quantity and novelty distance as it was, in both return modes.
+    def random_intensity(raw, ret):
+        state[0] = (state[0] * 1103515245 + 12345) % 2**31
+        raw[ret + 2] = state[0] >> 16 & 255
+    decision_columns = [c for c in COLUMNS if c not in ("frame", "start_time")]
+    def decisions(path, *extra):
+        return [[r[c] for c in decision_columns]
+                for r in csv.DictReader(io.StringIO(run("classify", path, *extra).stdout))]
+    reshuffled = os.path.join(tmp, "einride_random_intensity.bin")
+    open(reshuffled, "wb").write(rewrite_returns(random_intensity))
+    before, after = decisions(einride), decisions(reshuffled)
+    check("strongest: random intensity bytes leave every decision and quantity unchanged",
+          before and before == after, (before[:1], after[:1]))
+    fog_strongest = os.path.join(tmp, "fog_strongest.pcap")
+    run("simulate", "--in", einride, "--fog", "40", "--return-mode", "strongest", "--out",
+        fog_strongest)
+    fog_raw = os.path.join(tmp, "fog_strongest_random_intensity.pcap")
+    raw = bytearray(open(fog_strongest, "rb").read())
+    # pcap: 24-byte file header, 16-byte record headers, 42 bytes of Ethernet/IPv4/UDP.
+    at = 24
+    while at + 16 <= len(raw):
+        length = int.from_bytes(raw[at + 8:at + 12], "little")
+        payload = at + 16 + 42
+        if length == 42 + 1206:
+            for block in range(12):
+                base = payload + block * 100
+                if raw[base:base + 2] == b"\xff\xee":
+                    for k in range(32):
+                        random_intensity(raw, base + 4 + 3 * k)
+        at += 16 + length
+    open(fog_raw, "wb").write(raw)
+    before, after = decisions(fog_strongest), decisions(fog_raw)
+    check("strongest fog: random intensity bytes leave every decision and quantity unchanged",
+          before and before == after and any(r[decision_columns.index("class")] == "fog" for r in before),
+          (before[:1], after[:1]))
+
     # Scenes the model has not seen (a seed outside the dataset spec), one per condition:
     # at most one wrong complete frame in six.
     for scene in ("inner_city", "roof_mount"):

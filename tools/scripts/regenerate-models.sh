@@ -17,13 +17,15 @@ mkdir -p "$out"
 # The two trainings are independent: run them side by side (each is single-threaded).
 # The shipped models are still trained on weather_v1 (docs/model-card.md, "Issue 12: why the
 # shipped models are not trained on weather_v2": models trained on v2 call a real clear
-# recording rain). Softmax on the 18 isolated-return counts in both modes, the set chosen in
-# docs/model-card.md, "The shipped models (feature version 4)"; only C is cross-validated
-# here, to keep the regeneration short.
+# recording rain). Softmax on the intensity-free set in both modes, class and regression
+# heads (no head reads an intensity byte), the choice explained in docs/model-card.md, "The
+# shipped models (intensity-free)"; only C is cross-validated here, to keep the regeneration
+# short.
 pids=()
 for mode in dual strongest; do
   "$bin" train --data "$out/dataset" --return-mode $mode --classifier softmax \
-    --features isolated --out "$out/vlp16_$mode.lwxm" > "$out/train_$mode.txt" &
+    --features intensity-free --regression-features class --out "$out/vlp16_$mode.lwxm" \
+    > "$out/train_$mode.txt" &
   pids+=($!)
 done
 for pid in "${pids[@]}"; do wait "$pid"; done  # set -e: a failed training fails here
@@ -46,8 +48,8 @@ for mode in dual strongest; do
            if (a[1] < 0.999 * a[2] || err + 0 > 0.01) exit 1; found = 1 }
          END { if (!found) exit 1 }' "$out/eval_$mode.txt"
     # The goals on the held-out test split of weather_v1 (the first mean IoU is the device
-    # model's, the second the kNN baseline's): measured 0.989 dual and 0.924 strongest when
-    # the models were shipped (docs/model-card.md).
+    # model's, the second the kNN baseline's): see docs/model-card.md for what the shipped
+    # models measured.
     goal=$([[ $mode == dual ]] && echo 0.9714 || echo 0.90)
     awk -v goal=$goal '/^mean IoU:/ && !seen { seen = 1;
            printf "vlp16_'$mode': test split mean IoU %s, goal %s\n", $3, goal;

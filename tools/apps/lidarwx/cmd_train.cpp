@@ -23,6 +23,7 @@ Command add_train_command(CLI::App& app) {
     std::string out;
     std::string classifier = "svm";
     std::string features = "best";
+    std::string regression_features = "all";
     bool novelty_only = false;
     train::NoveltyOptions novelty{};
     std::string group_by;
@@ -48,8 +49,15 @@ Command add_train_command(CLI::App& app) {
                   "whole-revolution attenuation features, the relative intensity), paper-isolated "
                   "(the paper's 16 and the 18 isolated counts: feature version 3's set), or "
                   "best (each cross-validated; the simplest set within one standard error of "
-                  "the best, in the order isolated, robust, paper-isolated, all)")
-      ->check(CLI::IsMember({"all", "isolated", "robust", "paper-isolated", "best"}))
+                  "the best, in the order isolated, robust, paper-isolated, all); intensity-free (no "
+                  "intensity: the counts over all intensities and the attenuation features of bands 0..2; only when "
+                  "named)")
+      ->check(CLI::IsMember({"all", "isolated", "robust", "paper-isolated", "intensity-free", "best"}))
+      ->capture_default_str();
+  cmd->add_option("--regression-features", a->regression_features,
+                  "Features the MOR and rain-rate heads may use: all, or class (the chosen class "
+                  "set only; with intensity-free no head reads intensity)")
+      ->check(CLI::IsMember({"all", "class"}))
       ->capture_default_str();
   cmd->add_flag("--novelty-only", a->novelty_only,
                  "Keep the shipped model's scaling and heads for this return mode and fit only "
@@ -110,7 +118,9 @@ Command add_train_command(CLI::App& app) {
     if (a->features == "isolated") sets = {train::FeatureSet::isolated_returns};
     if (a->features == "robust") sets = {train::FeatureSet::robust};
     if (a->features == "paper-isolated") sets = {train::FeatureSet::paper_isolated};
-    train::TrainResult result = train::train_model(frames, family, sets);
+    if (a->features == "intensity-free") sets = {train::FeatureSet::intensity_free};
+    train::TrainResult result =
+        train::train_model(frames, family, sets, a->regression_features == "class");
     result.novelty = train::fit_novelty(frames, &result.device, a->novelty);  // the options given
     std::printf("training frames: %zu, folds (sources): %zu\n", frames.size(),
                 train::source_folds(frames).size());

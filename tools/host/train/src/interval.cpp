@@ -83,9 +83,9 @@ CoverageReport cross_conformal_coverage(const std::vector<HeldOutEstimate>& esti
 }
 
 void fit_intervals(const std::vector<Frame>& frames, FloatModel* model,
-                   CoverageReport* mor_report, CoverageReport* rain_report) {
-  const std::vector<HeldOutEstimate> mor = held_out_log2_mor(frames, *model);
-  const std::vector<HeldOutEstimate> rain = held_out_rain_rate(frames, *model);
+                   CoverageReport* mor_report, CoverageReport* rain_report, FeatureSet set) {
+  const std::vector<HeldOutEstimate> mor = held_out_log2_mor(frames, *model, set);
+  const std::vector<HeldOutEstimate> rain = held_out_rain_rate(frames, *model, set);
   *mor_report = cross_conformal_coverage(mor, HeadUnits::log2);
   *rain_report = cross_conformal_coverage(rain, HeadUnits::linear);
   auto residuals = [](const std::vector<HeldOutEstimate>& estimates) {

@@ -55,6 +55,7 @@ const char* to_string(FeatureSet set) {
     case FeatureSet::robust: return "robust";
     case FeatureSet::paper_isolated: return "paper-isolated";
     case FeatureSet::all: return "all";
+    case FeatureSet::intensity_free: return "intensity-free";
   }
   return "?";
 }
@@ -66,6 +67,10 @@ bool uses(FeatureSet set, std::size_t feature) {
     case FeatureSet::robust: return feature >= kFirstRobustFeature && feature < kFeatureCount;
     case FeatureSet::paper_isolated: return feature < kFirstRobustFeature;
     case FeatureSet::all: return feature < kFeatureCount;
+    case FeatureSet::intensity_free:
+      return feature >= kFirstRobustFeature &&
+             feature < static_cast<std::size_t>(Feature::rel_intensity) &&
+             feature != static_cast<std::size_t>(Feature::empty_band3);
   }
   return false;
 }
@@ -217,7 +222,7 @@ std::size_t choose_model(const std::vector<CvScore>& cv) {
 }
 
 TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier,
-                        const std::vector<FeatureSet>& sets) {
+                        const std::vector<FeatureSet>& sets, bool regression_on_class_features) {
   TrainResult result;
   const std::vector<Fold> folds = source_folds(frames);
   // Out-of-fold margins of every (feature set, family, C): the calibration is fitted on
@@ -282,8 +287,9 @@ TrainResult train_model(const std::vector<Frame>& frames, Classifier classifier,
   result.cost = result.cv[chosen].cost;
   result.float_model = fit_family(result.classifier, frames, result.cost, result.features);
   result.float_model.temperature = fit_temperature(oof_margins[chosen], oof_truth[chosen]);
-  fit_regression(frames, &result.float_model);
-  fit_intervals(frames, &result.float_model, &result.mor_coverage, &result.rain_coverage);
+  const FeatureSet heads = regression_on_class_features ? result.features : FeatureSet::all;
+  fit_regression(frames, &result.float_model, heads);
+  fit_intervals(frames, &result.float_model, &result.mor_coverage, &result.rain_coverage, heads);
   result.device = to_device(result.float_model, &result.clipped);
   result.novelty = fit_novelty(frames, &result.device);
   return result;

@@ -15,7 +15,8 @@ namespace {
 constexpr double kRidge = 1e-2;
 
 bool ridge(const std::vector<const Frame*>& rows, const FloatModel& model,
-           double (*target)(const Frame&), std::array<double, kFeatureCount + 1>* out) {
+           double (*target)(const Frame&), FeatureSet set,
+           std::array<double, kFeatureCount + 1>* out) {
   const auto n = static_cast<Eigen::Index>(rows.size());
   constexpr auto d = static_cast<Eigen::Index>(kFeatureCount + 1);
   if (n < d) {
@@ -26,7 +27,7 @@ bool ridge(const std::vector<const Frame*>& rows, const FloatModel& model,
   for (Eigen::Index i = 0; i < n; ++i) {
     const Frame& frame = *rows[static_cast<std::size_t>(i)];
     for (std::size_t f = 0; f < kFeatureCount; ++f) {
-      x(i, static_cast<Eigen::Index>(f)) = z_value(model, frame.features, f);
+      x(i, static_cast<Eigen::Index>(f)) = uses(set, f) ? z_value(model, frame.features, f) : 0.0;
     }
     x(i, d - 1) = 1.0;
     y(i) = target(frame);
@@ -37,7 +38,8 @@ bool ridge(const std::vector<const Frame*>& rows, const FloatModel& model,
   }
   const Eigen::VectorXd w = a.ldlt().solve(x.transpose() * y);
   for (Eigen::Index k = 0; k < d; ++k) {
-    (*out)[static_cast<std::size_t>(k)] = w(k);
+    const auto f = static_cast<std::size_t>(k);
+    (*out)[f] = f == kFeatureCount || uses(set, f) ? w(k) : 0.0;  // a zero column: exactly 0
   }
   return w.allFinite();
 }
@@ -60,7 +62,7 @@ double predict_head(const FloatModel& model, const std::array<double, kFeatureCo
 /// Each source's rows predicted by the head refitted on the rows of every other source.
 std::vector<HeldOutEstimate> held_out(const std::vector<Frame>& frames, const FloatModel& model,
                                       bool (*row)(const Frame&), double (*target)(const Frame&),
-                                      double (*level)(const Frame&)) {
+                                      double (*level)(const Frame&), FeatureSet set) {
   std::vector<const Frame*> rows;
   std::vector<std::string> sources;  // first-seen order
   for (const Frame& frame : frames) {
@@ -77,7 +79,7 @@ std::vector<HeldOutEstimate> held_out(const std::vector<Frame>& frames, const Fl
       if (r->source != source) fit_rows.push_back(r);
     }
     std::array<double, kFeatureCount + 1> w{};
-    if (!ridge(fit_rows, model, target, &w)) continue;
+    if (!ridge(fit_rows, model, target, set, &w)) continue;
     for (const Frame* r : rows) {
       if (r->source == source) {
         out.push_back(HeldOutEstimate{source, level(*r), target(*r),
@@ -94,16 +96,16 @@ double rain_level(const Frame& f) { return f.rain_mm_h; }
 }  // namespace
 
 std::vector<HeldOutEstimate> held_out_log2_mor(const std::vector<Frame>& frames,
-                                               const FloatModel& model) {
-  return held_out(frames, model, is_fog_row, log2_mor, mor_level);
+                                               const FloatModel& model, FeatureSet set) {
+  return held_out(frames, model, is_fog_row, log2_mor, mor_level, set);
 }
 
 std::vector<HeldOutEstimate> held_out_rain_rate(const std::vector<Frame>& frames,
-                                                const FloatModel& model) {
-  return held_out(frames, model, is_rain_row, rain_rate, rain_level);
+                                                const FloatModel& model, FeatureSet set) {
+  return held_out(frames, model, is_rain_row, rain_rate, rain_level, set);
 }
 
-void fit_regression(const std::vector<Frame>& frames, FloatModel* model) {
+void fit_regression(const std::vector<Frame>& frames, FloatModel* model, FeatureSet set) {
   std::vector<const Frame*> fog;
   std::vector<const Frame*> rain;
   for (const Frame& frame : frames) {
@@ -113,8 +115,8 @@ void fit_regression(const std::vector<Frame>& frames, FloatModel* model) {
       rain.push_back(&frame);
     }
   }
-  model->has_regression = ridge(fog, *model, log2_mor, &model->log2_mor) &&
-                          ridge(rain, *model, rain_rate, &model->rain_rate);
+  model->has_regression = ridge(fog, *model, log2_mor, set, &model->log2_mor) &&
+                          ridge(rain, *model, rain_rate, set, &model->rain_rate);
 }
 
 }  // namespace lidarwx::train

@@ -195,6 +195,15 @@ TEST_F(Training, AFeatureOutsideTheSetGetsWeightZero) {
   EXPECT_TRUE(uses(FeatureSet::paper_isolated, 0));
   EXPECT_TRUE(uses(FeatureSet::paper_isolated, kFirstRobustFeature - 1));
   EXPECT_FALSE(uses(FeatureSet::paper_isolated, kFirstRobustFeature));
+  // intensity-free: the any-intensity counts and the attenuation features of bands 0..2.
+  std::size_t intensity_free = 0;
+  for (std::size_t f = 0; f < kFeatureCount; ++f) intensity_free += uses(FeatureSet::intensity_free, f);
+  EXPECT_EQ(intensity_free, 13U);
+  EXPECT_TRUE(uses(FeatureSet::intensity_free, static_cast<std::size_t>(Feature::iso1_r0)));
+  EXPECT_TRUE(uses(FeatureSet::intensity_free, static_cast<std::size_t>(Feature::far_share_40m)));
+  EXPECT_FALSE(uses(FeatureSet::intensity_free, static_cast<std::size_t>(Feature::empty_band3)));
+  EXPECT_FALSE(uses(FeatureSet::intensity_free, static_cast<std::size_t>(Feature::rel_intensity)));
+  EXPECT_FALSE(uses(FeatureSet::intensity_free, static_cast<std::size_t>(Feature::iso1_r0_i0)));
 }
 
 TEST_F(Training, GroupedFoldsNeverSplitASource) {

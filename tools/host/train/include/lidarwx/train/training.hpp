@@ -74,6 +74,12 @@ enum class FeatureSet : std::uint8_t {
   /// version 3, without the version-4 additions.
   paper_isolated,
   all,  ///< every feature
+  /// No intensity at all: the isolated counts per range bin over all intensities and the
+  /// whole-revolution attenuation features of bands 0..2 (range percentiles, far shares).
+  /// Band 3 (>= 8 deg) is left out: resampled 32-beam clouds empty it like a clear sky.
+  /// A raw intensity byte is one sensor's calibration; this set cannot be moved by it.
+  /// Not part of `best` (chosen explicitly; docs/model-card.md says why).
+  intensity_free,
 };
 inline constexpr std::array<FeatureSet, 4> kFeatureSets = {
     FeatureSet::isolated_returns, FeatureSet::robust, FeatureSet::paper_isolated,
@@ -136,8 +142,10 @@ double fit_temperature(const std::vector<std::array<double, kClassCount>>& margi
                        const std::vector<WeatherClass>& truth);
 
 /// Ridge least squares of log2(MOR) over the fog frames and of the rain rate over the rain
-/// frames, on the model's standardised features (model->has_regression set when both fit).
-void fit_regression(const std::vector<Frame>& frames, FloatModel* model);
+/// frames, on the model's standardised features of `set` (the others get weight exactly 0;
+/// model->has_regression set when both fit).
+void fit_regression(const std::vector<Frame>& frames, FloatModel* model,
+                    FeatureSet set = FeatureSet::all);
 
 // ---- intervals of the regression heads (interval.cpp) --------------------------------------
 
@@ -169,10 +177,13 @@ enum class HeadUnits : std::uint8_t { log2, linear };
 /// Leave-one-source-out estimates of the log2(MOR) head (fog frames) and of the rain-rate
 /// head (rain frames) on `model`'s standardisation. Sources with too few frames to refit
 /// without them (fewer than kFeatureCount + 1 left) are left out.
+/// `set`: the features the heads may use (the others get weight 0), as fit_regression.
 std::vector<HeldOutEstimate> held_out_log2_mor(const std::vector<Frame>& frames,
-                                               const FloatModel& model);
+                                               const FloatModel& model,
+                                               FeatureSet set = FeatureSet::all);
 std::vector<HeldOutEstimate> held_out_rain_rate(const std::vector<Frame>& frames,
-                                                const FloatModel& model);
+                                                const FloatModel& model,
+                                                FeatureSet set = FeatureSet::all);
 
 /// Coverage of one condition level (or of all frames) and the median factor error of the
 /// point value: max(t, p) / min(t, p) in linear units (rain clamped to >= kMinRainForFactor).
@@ -209,7 +220,8 @@ CoverageReport coverage_of(const std::vector<IntervalSample>& samples);
 /// Interval offsets of both heads from all held-out residuals (model->has_intervals set
 /// when both heads have estimates), and the cross-conformal reports of both.
 void fit_intervals(const std::vector<Frame>& frames, FloatModel* model,
-                   CoverageReport* mor_report, CoverageReport* rain_report);
+                   CoverageReport* mor_report, CoverageReport* rain_report,
+                   FeatureSet set = FeatureSet::all);
 
 /// Expected calibration error: |accuracy - confidence| weighted over `bins` equal-width
 /// confidence bins.
@@ -283,10 +295,13 @@ struct TrainResult {
 };
 
 /// Grouped CV over kCostGrid and `sets` (kFeatureSets when empty), then the final model on
-/// all frames. frames must not be empty.
+/// all frames. frames must not be empty. The regression heads use every feature, or with
+/// `regression_on_class_features` only the chosen class set (an intensity-free model then
+/// reads no intensity anywhere).
 TrainResult train_model(const std::vector<Frame>& frames,
                         Classifier classifier = Classifier::svm,
-                        const std::vector<FeatureSet>& sets = {});
+                        const std::vector<FeatureSet>& sets = {},
+                        bool regression_on_class_features = false);
 
 /// The device's standardised features z (Q16.16) of one frame.
 std::array<std::int32_t, kFeatureCount> device_z(const LinearWeatherModel& model,
