@@ -157,6 +157,8 @@ bool simulate(const SimulationSpec& spec, SimulationResult* result, std::string*
                         return pcap.write(p, n, t);
                       });
   FiringGroup group;
+  // Checked once, not per firing: the default variant reports what it receives.
+  const bool calibrate = !spec.sensor.is_identity_calibration();
   double first_time = 0.0;
   double last_time = 0.0;
   const double expected_groups = scene ? static_cast<double>(scene->total_groups()) : 0.0;
@@ -174,8 +176,10 @@ bool simulate(const SimulationSpec& spec, SimulationResult* result, std::string*
         weather.apply(group.firings[k], rng);
       }
     }
-    for (Firing& f : group.firings) {
-      spec.sensor.apply(f);
+    if (calibrate) {
+      for (Firing& f : group.firings) {
+        spec.sensor.apply(f);
+      }
     }
     if (!writer.add(group)) {
       *error = spec.output_path + ": write failed";
