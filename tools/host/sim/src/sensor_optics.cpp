@@ -6,20 +6,6 @@
 
 namespace lidarwx::sim {
 
-double SensorOptics::overlap(double range_m) const {
-  if (range_m <= overlap_start_m) {
-    return 0.0;
-  }
-  if (range_m >= overlap_full_m) {
-    return 1.0;
-  }
-  return (range_m - overlap_start_m) / (overlap_full_m - overlap_start_m);
-}
-
-double SensorOptics::threshold(double range_m) const {
-  return k_far * (range_m * range_m + near_field_m * near_field_m);
-}
-
 namespace {
 
 constexpr std::size_t kNoiseLevels = 4096;

@@ -23,9 +23,20 @@ struct SensorOptics {
   double max_range_m = 131.0;             ///< 65535 * 2 mm
 
   /// Overlap function xi(R): 0 below overlap_start_m, 1 above overlap_full_m, linear between.
-  double overlap(double range_m) const;
+  /// In the header: the detection tests call it per echo.
+  double overlap(double range_m) const {
+    if (range_m <= overlap_start_m) {
+      return 0.0;
+    }
+    if (range_m >= overlap_full_m) {
+      return 1.0;
+    }
+    return (range_m - overlap_start_m) / (overlap_full_m - overlap_start_m);
+  }
   /// Noise-free threshold intensity at this range.
-  double threshold(double range_m) const;
+  double threshold(double range_m) const {
+    return k_far * (range_m * range_m + near_field_m * near_field_m);
+  }
   /// One detection decision with threshold noise drawn from rng.
   bool detected(double intensity, double range_m, Rng& rng) const;
 };
