@@ -38,6 +38,16 @@ const double* cos_sin_table() {
   return table.data();
 }
 
+// A beam's direction in the world frame; inlined into the per-firing loop.
+[[gnu::always_inline]] inline Vec3 beam_direction(const std::array<double, 9>& r, double cos_el,
+                                                  double sin_el, double cos_az, double sin_az) {
+  const double sx = cos_el * cos_az;
+  const double sy = -cos_el * sin_az;
+  const double sz = sin_el;
+  return {r[0] * sx + r[1] * sy + r[2] * sz, r[3] * sx + r[4] * sy + r[5] * sz,
+          r[6] * sx + r[7] * sy + r[8] * sz};
+}
+
 }  // namespace
 
 bool validate(const SceneSourceConfig& c, std::string* error) {
@@ -105,13 +115,8 @@ void SceneSource::ray(std::uint32_t laser, double azimuth_deg, Vec3* origin, Vec
 
 void SceneSource::ray(std::uint32_t laser, double cos_az, double sin_az, Vec3* origin,
                       Vec3* dir) const {
-  const double sx = cos_el_[laser] * cos_az;
-  const double sy = -cos_el_[laser] * sin_az;
-  const double sz = sin_el_[laser];
-  const std::array<double, 9>& r = rotation_;
   *origin = origin_[laser];
-  *dir = {r[0] * sx + r[1] * sy + r[2] * sz, r[3] * sx + r[4] * sy + r[5] * sz,
-          r[6] * sx + r[7] * sy + r[8] * sz};
+  *dir = beam_direction(rotation_, cos_el_[laser], sin_el_[laser], cos_az, sin_az);
 }
 
 double SceneSource::group_time(std::uint64_t g) const {
@@ -151,9 +156,9 @@ bool SceneSource::next(FiringGroup& out) {
     // The decoder's own interpolation: decoded points then lie exactly on the cast rays.
     const std::uint16_t az = vlp16::interpolate_azimuth(out.azimuth_cdeg, out.step_cdeg, k);
     f.azimuth_deg = az * 0.01;
-    Vec3 origin;
-    Vec3 dir;
-    ray(f.laser, cos_sin_cdeg_[2U * az], cos_sin_cdeg_[2U * az + 1U], &origin, &dir);
+    const Vec3& origin = origin_[f.laser];
+    const Vec3 dir = beam_direction(rotation_, cos_el_[f.laser], sin_el_[f.laser],
+                                    cos_sin_cdeg_[2U * az], cos_sin_cdeg_[2U * az + 1U]);
     Rng rng(seed_, g * out.firings.size() + k);
     RayEchoes echoes;
     scene_.cast(origin, dir, t0 + vlp16::firing_slot(k) * kSlotS, rng, echoes);
