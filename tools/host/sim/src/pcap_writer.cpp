@@ -46,6 +46,8 @@ bool PcapWriter::open(const std::string& path, std::string* error) {
     *error = path + ": " + std::strerror(errno);
     return false;
   }
+  buffer_.resize(std::size_t{1} << 18U);
+  std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
   std::vector<std::uint8_t> h;
   put_le32(h, 0xA1B2C3D4U);  // microsecond timestamps
   put_le16(h, 2);
@@ -63,7 +65,8 @@ bool PcapWriter::write(const std::uint8_t* payload, std::size_t size, double tim
   if (file_ == nullptr || failed_) {
     return false;
   }
-  std::vector<std::uint8_t> f;
+  std::vector<std::uint8_t>& f = frame_;
+  f.clear();
   f.reserve(16 + 42 + size);
   const double whole = std::floor(time_s);
   auto sec = static_cast<std::uint32_t>(whole);

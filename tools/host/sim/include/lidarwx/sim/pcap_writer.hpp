@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace lidarwx::sim {
 
@@ -26,6 +27,9 @@ class PcapWriter {
 
  private:
   std::FILE* file_ = nullptr;
+  /// stdio buffer: a few large writes instead of one system call per 4 KiB.
+  std::vector<char> buffer_;
+  std::vector<std::uint8_t> frame_;  ///< one record, reused: no allocation per packet
   std::string path_;
   std::string partial_;
   bool failed_ = false;
