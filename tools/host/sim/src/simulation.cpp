@@ -19,8 +19,9 @@ namespace {
 // Reads the written pcap back through the library, as a user of the file would, and
 // writes one label row per frame the library cuts from it.
 bool write_labels(const SimulationSpec& spec, SimulationResult* result, std::string* error) {
-  std::vector<host::RecordedDatagram> datagrams;
-  if (!host::read_recording(spec.output_path, host::CaptureOptions{}, &datagrams, error)) {
+  // Streamed: one datagram at a time, no copy of the whole file.
+  auto reader = host::CaptureReader::open(spec.output_path, host::CaptureOptions{}, error);
+  if (!reader) {
     return false;
   }
   static SensorPipeline pipeline;
@@ -62,9 +63,16 @@ bool write_labels(const SimulationSpec& spec, SimulationResult* result, std::str
       result->frame_results.push_back(f);
     }
   };
-  for (const auto& d : datagrams) {
-    const DatagramOutcome o = pipeline.process_datagram(d.bytes.data(), d.bytes.size(), d.host_time_us);
+  host::Datagram d;
+  while (reader->next(&d)) {
+    const DatagramOutcome o = pipeline.process_datagram(d.data, d.size, d.host_time_us);
     for (std::uint8_t i = 0; i < o.frames_completed; ++i) row(pipeline.completed_frame(i));
+  }
+  if (!reader->error().empty()) {
+    out.close();
+    std::remove(partial.c_str());
+    *error = spec.output_path + ": " + reader->error();
+    return false;
   }
   if (pipeline.flush() == 1) row(pipeline.completed_frame(0));
   out.close();
