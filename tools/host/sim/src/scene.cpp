@@ -33,7 +33,7 @@ std::uint64_t hash_cell(std::int64_t ix, std::int64_t iy, std::uint64_t seed) {
 
 // atan2 within 1.2e-5 rad (Abramowitz and Stegun 4.4.49 after octant reduction), 4x faster
 // than std::atan2. It only assigns sectors; kSectorMarginRad absorbs its error.
-double fast_atan2(double y, double x) {
+[[gnu::always_inline]] inline double fast_atan2(double y, double x) {
   const double ax = std::fabs(x);
   const double ay = std::fabs(y);
   const double a = std::min(ax, ay) / std::max(ax, ay);
@@ -128,11 +128,12 @@ void Scene::position(const Primitive& p, double t, double* x, double* y) {
 
 namespace {
 
-double reciprocal(double v) { return std::fabs(v) < 1e-12 ? 0.0 : 1.0 / v; }
+[[gnu::always_inline]] inline double reciprocal(double v) { return std::fabs(v) < 1e-12 ? 0.0 : 1.0 / v; }
 
 // Narrows [*t0, *t1] to the slab |lo + t ld| <= h, inv = 1 / ld (0: parallel to it). The
 // face entered last is the one hit: its incidence cosine is |ld|.
-bool slab(double lo, double ld, double inv, double h, double* t0, double* t1, double* cos_in) {
+[[gnu::always_inline]] inline bool slab(double lo, double ld, double inv, double h, double* t0,
+                                        double* t1, double* cos_in) {
   if (inv == 0.0) {
     return std::fabs(lo) <= h;
   }
@@ -153,7 +154,7 @@ bool slab(double lo, double ld, double inv, double h, double* t0, double* t1, do
 
 // Slab tests in the primitive's own frame; the direction stays a unit vector under the
 // rotation, so no normal is rotated back.
-bool Scene::intersect(const Primitive& p, const Ray& ray, double t, Hit* hit) {
+inline bool Scene::intersect(const Primitive& p, const Ray& ray, double t, Hit* hit) {
   const Vec3& o = ray.o;
   const Vec3& d = ray.d;
   double cx = 0.0;
@@ -298,7 +299,7 @@ void Scene::prepare(double view_x, double view_y, double t_begin, double t_end) 
   std::vector<std::uint32_t> fill(bucket_start_.begin(), bucket_start_.end() - 1);
   for (std::size_t i = 0; i < primitives_.size(); ++i) {
     for (long b = first[i]; b <= last[i]; ++b) {
-      bucket_items_[fill[wrap(b)]++] = {all_[i].index, near[i], all_[i].z_min, all_[i].z_max};
+      bucket_items_[fill[wrap(b)]++] = {all_[i].index, near[i], all_[i].z_min, all_[i].z_max, 0.0, 0.0};
     }
   }
   for (std::size_t b = 0; b < kBuckets; ++b) {  // nearest first; ties in primitive order
@@ -307,6 +308,15 @@ void Scene::prepare(double view_x, double view_y, double t_begin, double t_end) 
               [](const Candidate& x, const Candidate& y) {
                 return x.near_m < y.near_m || (x.near_m == y.near_m && x.index < y.index);
               });
+    double rest_min = kInf;
+    double rest_max = -kInf;
+    for (std::uint32_t i = bucket_start_[b + 1U]; i-- > bucket_start_[b];) {
+      Candidate& c = bucket_items_[i];
+      rest_min = std::min(rest_min, c.z_min);
+      rest_max = std::max(rest_max, c.z_max);
+      c.rest_z_min = rest_min;
+      c.rest_z_max = rest_max;
+    }
   }
   index_begin_s_ = t_begin;
   index_end_s_ = t_end;
@@ -361,6 +371,10 @@ void Scene::cast(const Vec3& o, const Vec3& d, double t, Rng& rng, RayEchoes& ou
     // Where the ray could first reach the primitive it is already above (below) it, and
     // rising (falling): no hit.
     const double z_near = o.z + it->near_m * slope;
+    // z_near only grows (shrinks) along the list: every later candidate fails the test below.
+    if ((slope >= 0.0 && z_near > it->rest_z_max) || (slope <= 0.0 && z_near < it->rest_z_min)) {
+      break;
+    }
     if ((slope >= 0.0 && z_near > it->z_max) || (slope <= 0.0 && z_near < it->z_min)) {
       continue;
     }

@@ -205,6 +205,11 @@ class Scene {
     double near_m = 0.0;
     double z_min = 0.0;
     double z_max = 0.0;
+    /// Lowest z_min and highest z_max of this and every later candidate in its list: a ray
+    /// already above (below) all of them, and rising (falling), stops looking. Unbounded
+    /// in the list without an index.
+    double rest_z_min = -std::numeric_limits<double>::infinity();
+    double rest_z_max = std::numeric_limits<double>::infinity();
   };
   struct Hit {
     double t_in = 0.0;
@@ -220,7 +225,7 @@ class Scene {
   };
 
   static void position(const Primitive& p, double t, double* x, double* y);
-  static bool intersect(const Primitive& p, const Ray& ray, double t, Hit* hit);
+  [[gnu::always_inline]] static bool intersect(const Primitive& p, const Ray& ray, double t, Hit* hit);
   /// First and last sector (last - first + 1 >= kBuckets: all) the primitive sweeps, and
   /// its Candidate::near_m.
   static void sectors(const Primitive& p, double view_x, double view_y, double t0, double t1,
