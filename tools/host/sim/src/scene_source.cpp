@@ -148,9 +148,12 @@ bool SceneSource::next(FiringGroup& out) {
       (config_.start_timestamp_us + elapsed_ns / 1000U) % vlp16::kMicrosecondsPerHour);
 
   const SensorOptics& optics = config_.optics;
+  // Cleared as one block, not firing by firing: a short fill per firing costs more than
+  // the bytes it writes. cast() resets the echoes it returns, so they are declared once.
+  out.firings = {};
+  RayEchoes echoes;
   for (std::uint32_t k = 0; k < out.firings.size(); ++k) {
     Firing& f = out.firings[k];
-    f = Firing{};
     f.laser = static_cast<std::uint8_t>(k % vlp16::kLasers);
     f.elevation_deg = kVlp16Geometry.elevation_cdeg[f.laser] * 0.01;
     // The decoder's own interpolation: decoded points then lie exactly on the cast rays.
@@ -160,7 +163,6 @@ bool SceneSource::next(FiringGroup& out) {
     const Vec3 dir = beam_direction(rotation_, cos_el_[f.laser], sin_el_[f.laser],
                                     cos_sin_cdeg_[2U * az], cos_sin_cdeg_[2U * az + 1U]);
     Rng rng(seed_, g * out.firings.size() + k);
-    RayEchoes echoes;
     scene_.cast(origin, dir, t0 + vlp16::firing_slot(k) * kSlotS, rng, echoes);
     for (std::size_t i = 0; i < echoes.count; ++i) {
       const SimEcho& e = echoes.echoes[i];
