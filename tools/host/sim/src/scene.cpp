@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace lidarwx::sim {
 namespace {
@@ -282,8 +283,22 @@ void Scene::prepare(double view_x, double view_y, double t_begin, double t_end) 
   std::vector<long> last(primitives_.size());
   std::vector<double> near(primitives_.size());
   bucket_start_.assign(kBuckets + 1, 0U);
+  sector_memo_.resize(primitives_.size());
   for (std::size_t i = 0; i < primitives_.size(); ++i) {
-    sectors(primitives_[i], view_x, view_y, t_begin, t_end, &first[i], &last[i], &near[i]);
+    std::array<double, 6> key{view_x, view_y, 0.0, 0.0, 0.0, 0.0};
+    position(primitives_[i], t_begin, &key[2], &key[3]);
+    position(primitives_[i], t_end, &key[4], &key[5]);
+    SectorMemo& memo = sector_memo_[i];
+    // Bitwise: the same inputs give the same sectors, down to the sign of a zero.
+    if (!memo.valid || std::memcmp(memo.key.data(), key.data(), sizeof key) != 0) {
+      sectors(primitives_[i], view_x, view_y, t_begin, t_end, &memo.first, &memo.last,
+              &memo.near_m);
+      memo.key = key;
+      memo.valid = true;
+    }
+    first[i] = memo.first;
+    last[i] = memo.last;
+    near[i] = memo.near_m;
     if (last[i] - first[i] >= n) {
       first[i] = 0;
       last[i] = n - 1;
@@ -464,22 +479,90 @@ void Scene::cast(const Vec3& o, const Vec3& d, double t, Rng& rng, RayEchoes& ou
   e.ground = best_is_ground || best_surface->ground;
 }
 
+void Scene::set_ground(const Ground& ground) {
+  ground_ = ground;
+  mark_index_ = MarkIndex{};
+  const std::vector<GroundMark>& marks = ground_.marks;
+  if (marks.empty() || marks.size() > 64U) {
+    return;
+  }
+  double lo = kInf;
+  double hi = -kInf;
+  for (const GroundMark& m : marks) {
+    lo = std::min(lo, m.y_min);
+    hi = std::max(hi, m.y_max);
+  }
+  MarkIndex& index = mark_index_;
+  const double cell = 1.0 / index.cells_per_m;
+  // One spare cell on each side: a y outside [y0, y1] is outside every mark.
+  index.y0 = lo - cell;
+  index.y1 = hi + cell;
+  if (!(index.y1 - index.y0 < 1000.0)) {
+    return;  // unbounded or very wide: the plain loop
+  }
+  const auto n = static_cast<long>((index.y1 - index.y0) * index.cells_per_m) + 1;
+  index.cells.assign(static_cast<std::size_t>(n), 0U);
+  for (std::size_t j = 0; j < marks.size(); ++j) {
+    // A neighbour cell either side absorbs the rounding of the cell computation.
+    const long first =
+        std::max(0L, static_cast<long>((marks[j].y_min - index.y0) * index.cells_per_m) - 1);
+    const long last =
+        std::min(n - 1, static_cast<long>((marks[j].y_max - index.y0) * index.cells_per_m) + 1);
+    for (long c = first; c <= last; ++c) {
+      index.cells[static_cast<std::size_t>(c)] |= std::uint64_t{1} << j;
+    }
+  }
+}
+
+namespace {
+
+// static_cast<int64_t>(std::floor(v)) without the libm call (the same value).
+std::int64_t floor_to_int(double v) {
+  if (!(std::fabs(v) < 0x1p52)) {
+    return static_cast<std::int64_t>(std::floor(v));
+  }
+  const auto i = static_cast<std::int64_t>(v);  // toward zero
+  return static_cast<double>(i) > v ? i - 1 : i;
+}
+
+}  // namespace
+
 double Scene::ground_reflectivity(double x, double y) const {
   double r = ground_.reflectivity;
   bool painted = false;
-  for (const GroundMark& m : ground_.marks) {
+  const std::vector<GroundMark>& marks = ground_.marks;
+  auto paints = [&](const GroundMark& m) {
     if (x < m.x_min || x > m.x_max || y < m.y_min || y > m.y_max) {
-      continue;
+      return false;
     }
     if (m.dash_m > 0.0) {
       const double u = x - m.phase_m;
       if (u - m.period_m * std::floor(u / m.period_m) >= m.dash_m) {
-        continue;
+        return false;
       }
     }
-    r = m.reflectivity;
-    painted = true;
-    break;
+    return true;
+  };
+  const MarkIndex& index = mark_index_;
+  if (!index.cells.empty() && y >= index.y0 && y <= index.y1) {
+    const auto c = std::min(index.cells.size() - 1,
+                            static_cast<std::size_t>((y - index.y0) * index.cells_per_m));
+    for (std::uint64_t bits = index.cells[c]; bits != 0U; bits &= bits - 1U) {
+      const GroundMark& m = marks[static_cast<std::size_t>(__builtin_ctzll(bits))];
+      if (paints(m)) {
+        r = m.reflectivity;
+        painted = true;
+        break;
+      }
+    }
+  } else if (index.cells.empty() || !(y < index.y0 || y > index.y1)) {  // no index, or NaN
+    for (const GroundMark& m : marks) {
+      if (paints(m)) {
+        r = m.reflectivity;
+        painted = true;
+        break;
+      }
+    }
   }
   if (!painted) {
     for (const GroundBand& b : ground_.bands) {
@@ -490,8 +573,8 @@ double Scene::ground_reflectivity(double x, double y) const {
     }
   }
   if (ground_.texture > 0.0) {
-    const auto ix = static_cast<std::int64_t>(std::floor(x * 2.0));
-    const auto iy = static_cast<std::int64_t>(std::floor(y * 2.0));
+    const std::int64_t ix = floor_to_int(x * 2.0);
+    const std::int64_t iy = floor_to_int(y * 2.0);
     const double u =
         static_cast<double>(hash_cell(ix, iy, ground_.texture_seed) >> 11U) * 0x1.0p-53;
     r *= 1.0 + ground_.texture * (2.0 * u - 1.0);

@@ -159,7 +159,7 @@ class Scene {
   /// A reproducible scenario: the same (type, seed) gives the same scene bit for bit.
   static Scene generate(ScenarioType type, std::uint64_t seed);
 
-  void set_ground(const Ground& ground) { ground_ = ground; }
+  void set_ground(const Ground& ground);
   /// Adding a primitive drops the azimuth index: call prepare() again.
   void add(const Box& box);
   void add(const Cylinder& cylinder);
@@ -231,8 +231,31 @@ class Scene {
   static void sectors(const Primitive& p, double view_x, double view_y, double t0, double t1,
                       long* first, long* last, double* near_m);
 
+  /// A primitive's last sectors() result and the inputs it depends on (viewpoint and the
+  /// positions at both ends of the window): a primitive at rest keeps them from one
+  /// prepare() to the next, so only moving ones are recomputed.
+  struct SectorMemo {
+    std::array<double, 6> key{};
+    long first = 0;
+    long last = -1;
+    double near_m = 0.0;
+    bool valid = false;
+  };
+
+  /// Which marks can cover each strip of y: bit j of a cell is set when mark j's y range
+  /// reaches into the cell or a neighbour, so a query tests only those marks, in order.
+  /// Empty: marks are tested one by one (more than 64, or unbounded in y).
+  struct MarkIndex {
+    double y0 = 0.0;
+    double y1 = 0.0;
+    double cells_per_m = 4.0;
+    std::vector<std::uint64_t> cells;
+  };
+
   Ground ground_;
+  MarkIndex mark_index_;
   std::vector<Primitive> primitives_;
+  std::vector<SectorMemo> sector_memo_;
   std::vector<Candidate> all_;               ///< every primitive: the list without an index
   std::vector<std::uint32_t> bucket_start_;  ///< kBuckets + 1 offsets into bucket_items_
   std::vector<Candidate> bucket_items_;
