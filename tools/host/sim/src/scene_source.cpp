@@ -17,9 +17,11 @@ constexpr double kSlotS = 2.304e-6;  // one firing slot; 48 per block
 /// Mixed into the seed: the weather stage derives its streams from (seed, firing index)
 /// too, and must not draw the same numbers as the scene's detection noise.
 constexpr std::uint64_t kSeedSalt = 0xD1B54A32D192ED03ULL;
-/// The scene's azimuth index is rebuilt for this much scene time: rebuilding is cheap
-/// (~0.1 ms), and a short window keeps moving objects' swept sectors narrow.
-constexpr double kIndexWindowS = 0.1;
+/// The scene's azimuth index is rebuilt for this much scene time: rebuilding costs ~0.1 ms
+/// (primitives at rest keep their sectors), and a short window keeps moving objects' swept
+/// sectors narrow. 0.2 s measured ~3 % faster than 0.1 s on traffic_jam (the index is
+/// exact either way: the same hits).
+constexpr double kIndexWindowS = 0.2;
 
 bool finite(double v) { return std::isfinite(v); }
 
