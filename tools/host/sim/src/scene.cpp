@@ -358,7 +358,9 @@ void Scene::cast(const Vec3& o, const Vec3& d, double t, Rng& rng, RayEchoes& ou
     best_cos = -d.z;
   }
 
-  const Ray ray{o, d, {reciprocal(d.x), reciprocal(d.y), reciprocal(d.z)}};
+  // The reciprocals are taken at the first full test: most rays never reach one.
+  Ray ray{o, d, {0.0, 0.0, 0.0}};
+  bool have_inv = false;
   const Candidate* it = all_.data();
   const Candidate* end = it + all_.size();
   const double horizontal = std::sqrt(d.x * d.x + d.y * d.y);
@@ -395,6 +397,10 @@ void Scene::cast(const Vec3& o, const Vec3& d, double t, Rng& rng, RayEchoes& ou
     }
     const Primitive& p = primitives_[it->index];
     Hit hit;
+    if (!have_inv) {
+      ray.inv = {reciprocal(d.x), reciprocal(d.y), reciprocal(d.z)};
+      have_inv = true;
+    }
     if (!intersect(p, ray, t, &hit) || hit.t_in >= best) {
       continue;
     }
