@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace lidarwx::sim {
 namespace {
@@ -33,7 +34,7 @@ std::uint64_t hash_cell(std::int64_t ix, std::int64_t iy, std::uint64_t seed) {
 
 // atan2 within 1.2e-5 rad (Abramowitz and Stegun 4.4.49 after octant reduction), 4x faster
 // than std::atan2. It only assigns sectors; kSectorMarginRad absorbs its error.
-double fast_atan2(double y, double x) {
+[[gnu::always_inline]] inline double fast_atan2(double y, double x) {
   const double ax = std::fabs(x);
   const double ay = std::fabs(y);
   const double a = std::min(ax, ay) / std::max(ax, ay);
@@ -128,11 +129,12 @@ void Scene::position(const Primitive& p, double t, double* x, double* y) {
 
 namespace {
 
-double reciprocal(double v) { return std::fabs(v) < 1e-12 ? 0.0 : 1.0 / v; }
+[[gnu::always_inline]] inline double reciprocal(double v) { return std::fabs(v) < 1e-12 ? 0.0 : 1.0 / v; }
 
 // Narrows [*t0, *t1] to the slab |lo + t ld| <= h, inv = 1 / ld (0: parallel to it). The
 // face entered last is the one hit: its incidence cosine is |ld|.
-bool slab(double lo, double ld, double inv, double h, double* t0, double* t1, double* cos_in) {
+[[gnu::always_inline]] inline bool slab(double lo, double ld, double inv, double h, double* t0,
+                                        double* t1, double* cos_in) {
   if (inv == 0.0) {
     return std::fabs(lo) <= h;
   }
@@ -153,7 +155,7 @@ bool slab(double lo, double ld, double inv, double h, double* t0, double* t1, do
 
 // Slab tests in the primitive's own frame; the direction stays a unit vector under the
 // rotation, so no normal is rotated back.
-bool Scene::intersect(const Primitive& p, const Ray& ray, double t, Hit* hit) {
+inline bool Scene::intersect(const Primitive& p, const Ray& ray, double t, Hit* hit) {
   const Vec3& o = ray.o;
   const Vec3& d = ray.d;
   double cx = 0.0;
@@ -281,8 +283,22 @@ void Scene::prepare(double view_x, double view_y, double t_begin, double t_end) 
   std::vector<long> last(primitives_.size());
   std::vector<double> near(primitives_.size());
   bucket_start_.assign(kBuckets + 1, 0U);
+  sector_memo_.resize(primitives_.size());
   for (std::size_t i = 0; i < primitives_.size(); ++i) {
-    sectors(primitives_[i], view_x, view_y, t_begin, t_end, &first[i], &last[i], &near[i]);
+    std::array<double, 6> key{view_x, view_y, 0.0, 0.0, 0.0, 0.0};
+    position(primitives_[i], t_begin, &key[2], &key[3]);
+    position(primitives_[i], t_end, &key[4], &key[5]);
+    SectorMemo& memo = sector_memo_[i];
+    // Bitwise: the same inputs give the same sectors, down to the sign of a zero.
+    if (!memo.valid || std::memcmp(memo.key.data(), key.data(), sizeof key) != 0) {
+      sectors(primitives_[i], view_x, view_y, t_begin, t_end, &memo.first, &memo.last,
+              &memo.near_m);
+      memo.key = key;
+      memo.valid = true;
+    }
+    first[i] = memo.first;
+    last[i] = memo.last;
+    near[i] = memo.near_m;
     if (last[i] - first[i] >= n) {
       first[i] = 0;
       last[i] = n - 1;
@@ -298,7 +314,7 @@ void Scene::prepare(double view_x, double view_y, double t_begin, double t_end) 
   std::vector<std::uint32_t> fill(bucket_start_.begin(), bucket_start_.end() - 1);
   for (std::size_t i = 0; i < primitives_.size(); ++i) {
     for (long b = first[i]; b <= last[i]; ++b) {
-      bucket_items_[fill[wrap(b)]++] = {all_[i].index, near[i], all_[i].z_min, all_[i].z_max};
+      bucket_items_[fill[wrap(b)]++] = {all_[i].index, near[i], all_[i].z_min, all_[i].z_max, 0.0, 0.0};
     }
   }
   for (std::size_t b = 0; b < kBuckets; ++b) {  // nearest first; ties in primitive order
@@ -307,6 +323,15 @@ void Scene::prepare(double view_x, double view_y, double t_begin, double t_end) 
               [](const Candidate& x, const Candidate& y) {
                 return x.near_m < y.near_m || (x.near_m == y.near_m && x.index < y.index);
               });
+    double rest_min = kInf;
+    double rest_max = -kInf;
+    for (std::uint32_t i = bucket_start_[b + 1U]; i-- > bucket_start_[b];) {
+      Candidate& c = bucket_items_[i];
+      rest_min = std::min(rest_min, c.z_min);
+      rest_max = std::max(rest_max, c.z_max);
+      c.rest_z_min = rest_min;
+      c.rest_z_max = rest_max;
+    }
   }
   index_begin_s_ = t_begin;
   index_end_s_ = t_end;
@@ -333,7 +358,9 @@ void Scene::cast(const Vec3& o, const Vec3& d, double t, Rng& rng, RayEchoes& ou
     best_cos = -d.z;
   }
 
-  const Ray ray{o, d, {reciprocal(d.x), reciprocal(d.y), reciprocal(d.z)}};
+  // The reciprocals are taken at the first full test: most rays never reach one.
+  Ray ray{o, d, {0.0, 0.0, 0.0}};
+  bool have_inv = false;
   const Candidate* it = all_.data();
   const Candidate* end = it + all_.size();
   const double horizontal = std::sqrt(d.x * d.x + d.y * d.y);
@@ -361,11 +388,19 @@ void Scene::cast(const Vec3& o, const Vec3& d, double t, Rng& rng, RayEchoes& ou
     // Where the ray could first reach the primitive it is already above (below) it, and
     // rising (falling): no hit.
     const double z_near = o.z + it->near_m * slope;
+    // z_near only grows (shrinks) along the list: every later candidate fails the test below.
+    if ((slope >= 0.0 && z_near > it->rest_z_max) || (slope <= 0.0 && z_near < it->rest_z_min)) {
+      break;
+    }
     if ((slope >= 0.0 && z_near > it->z_max) || (slope <= 0.0 && z_near < it->z_min)) {
       continue;
     }
     const Primitive& p = primitives_[it->index];
     Hit hit;
+    if (!have_inv) {
+      ray.inv = {reciprocal(d.x), reciprocal(d.y), reciprocal(d.z)};
+      have_inv = true;
+    }
     if (!intersect(p, ray, t, &hit) || hit.t_in >= best) {
       continue;
     }
@@ -450,22 +485,90 @@ void Scene::cast(const Vec3& o, const Vec3& d, double t, Rng& rng, RayEchoes& ou
   e.ground = best_is_ground || best_surface->ground;
 }
 
+void Scene::set_ground(const Ground& ground) {
+  ground_ = ground;
+  mark_index_ = MarkIndex{};
+  const std::vector<GroundMark>& marks = ground_.marks;
+  if (marks.empty() || marks.size() > 64U) {
+    return;
+  }
+  double lo = kInf;
+  double hi = -kInf;
+  for (const GroundMark& m : marks) {
+    lo = std::min(lo, m.y_min);
+    hi = std::max(hi, m.y_max);
+  }
+  MarkIndex& index = mark_index_;
+  const double cell = 1.0 / index.cells_per_m;
+  // One spare cell on each side: a y outside [y0, y1] is outside every mark.
+  index.y0 = lo - cell;
+  index.y1 = hi + cell;
+  if (!(index.y1 - index.y0 < 1000.0)) {
+    return;  // unbounded or very wide: the plain loop
+  }
+  const auto n = static_cast<long>((index.y1 - index.y0) * index.cells_per_m) + 1;
+  index.cells.assign(static_cast<std::size_t>(n), 0U);
+  for (std::size_t j = 0; j < marks.size(); ++j) {
+    // A neighbour cell either side absorbs the rounding of the cell computation.
+    const long first =
+        std::max(0L, static_cast<long>((marks[j].y_min - index.y0) * index.cells_per_m) - 1);
+    const long last =
+        std::min(n - 1, static_cast<long>((marks[j].y_max - index.y0) * index.cells_per_m) + 1);
+    for (long c = first; c <= last; ++c) {
+      index.cells[static_cast<std::size_t>(c)] |= std::uint64_t{1} << j;
+    }
+  }
+}
+
+namespace {
+
+// static_cast<int64_t>(std::floor(v)) without the libm call (the same value).
+std::int64_t floor_to_int(double v) {
+  if (!(std::fabs(v) < 0x1p52)) {
+    return static_cast<std::int64_t>(std::floor(v));
+  }
+  const auto i = static_cast<std::int64_t>(v);  // toward zero
+  return static_cast<double>(i) > v ? i - 1 : i;
+}
+
+}  // namespace
+
 double Scene::ground_reflectivity(double x, double y) const {
   double r = ground_.reflectivity;
   bool painted = false;
-  for (const GroundMark& m : ground_.marks) {
+  const std::vector<GroundMark>& marks = ground_.marks;
+  auto paints = [&](const GroundMark& m) {
     if (x < m.x_min || x > m.x_max || y < m.y_min || y > m.y_max) {
-      continue;
+      return false;
     }
     if (m.dash_m > 0.0) {
       const double u = x - m.phase_m;
       if (u - m.period_m * std::floor(u / m.period_m) >= m.dash_m) {
-        continue;
+        return false;
       }
     }
-    r = m.reflectivity;
-    painted = true;
-    break;
+    return true;
+  };
+  const MarkIndex& index = mark_index_;
+  if (!index.cells.empty() && y >= index.y0 && y <= index.y1) {
+    const auto c = std::min(index.cells.size() - 1,
+                            static_cast<std::size_t>((y - index.y0) * index.cells_per_m));
+    for (std::uint64_t bits = index.cells[c]; bits != 0U; bits &= bits - 1U) {
+      const GroundMark& m = marks[static_cast<std::size_t>(__builtin_ctzll(bits))];
+      if (paints(m)) {
+        r = m.reflectivity;
+        painted = true;
+        break;
+      }
+    }
+  } else if (index.cells.empty() || !(y < index.y0 || y > index.y1)) {  // no index, or NaN
+    for (const GroundMark& m : marks) {
+      if (paints(m)) {
+        r = m.reflectivity;
+        painted = true;
+        break;
+      }
+    }
   }
   if (!painted) {
     for (const GroundBand& b : ground_.bands) {
@@ -476,8 +579,8 @@ double Scene::ground_reflectivity(double x, double y) const {
     }
   }
   if (ground_.texture > 0.0) {
-    const auto ix = static_cast<std::int64_t>(std::floor(x * 2.0));
-    const auto iy = static_cast<std::int64_t>(std::floor(y * 2.0));
+    const std::int64_t ix = floor_to_int(x * 2.0);
+    const std::int64_t iy = floor_to_int(y * 2.0);
     const double u =
         static_cast<double>(hash_cell(ix, iy, ground_.texture_seed) >> 11U) * 0x1.0p-53;
     r *= 1.0 + ground_.texture * (2.0 * u - 1.0);

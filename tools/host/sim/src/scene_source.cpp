@@ -17,9 +17,11 @@ constexpr double kSlotS = 2.304e-6;  // one firing slot; 48 per block
 /// Mixed into the seed: the weather stage derives its streams from (seed, firing index)
 /// too, and must not draw the same numbers as the scene's detection noise.
 constexpr std::uint64_t kSeedSalt = 0xD1B54A32D192ED03ULL;
-/// The scene's azimuth index is rebuilt for this much scene time: rebuilding is cheap
-/// (~0.1 ms), and a short window keeps moving objects' swept sectors narrow.
-constexpr double kIndexWindowS = 0.1;
+/// The scene's azimuth index is rebuilt for this much scene time: rebuilding costs ~0.1 ms
+/// (primitives at rest keep their sectors), and a short window keeps moving objects' swept
+/// sectors narrow. 0.2 s measured ~3 % faster than 0.1 s on traffic_jam (the index is
+/// exact either way: the same hits).
+constexpr double kIndexWindowS = 0.2;
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -36,6 +38,16 @@ const double* cos_sin_table() {
     return t;
   }();
   return table.data();
+}
+
+// A beam's direction in the world frame; inlined into the per-firing loop.
+[[gnu::always_inline]] inline Vec3 beam_direction(const std::array<double, 9>& r, double cos_el,
+                                                  double sin_el, double cos_az, double sin_az) {
+  const double sx = cos_el * cos_az;
+  const double sy = -cos_el * sin_az;
+  const double sz = sin_el;
+  return {r[0] * sx + r[1] * sy + r[2] * sz, r[3] * sx + r[4] * sy + r[5] * sz,
+          r[6] * sx + r[7] * sy + r[8] * sz};
 }
 
 }  // namespace
@@ -105,13 +117,8 @@ void SceneSource::ray(std::uint32_t laser, double azimuth_deg, Vec3* origin, Vec
 
 void SceneSource::ray(std::uint32_t laser, double cos_az, double sin_az, Vec3* origin,
                       Vec3* dir) const {
-  const double sx = cos_el_[laser] * cos_az;
-  const double sy = -cos_el_[laser] * sin_az;
-  const double sz = sin_el_[laser];
-  const std::array<double, 9>& r = rotation_;
   *origin = origin_[laser];
-  *dir = {r[0] * sx + r[1] * sy + r[2] * sz, r[3] * sx + r[4] * sy + r[5] * sz,
-          r[6] * sx + r[7] * sy + r[8] * sz};
+  *dir = beam_direction(rotation_, cos_el_[laser], sin_el_[laser], cos_az, sin_az);
 }
 
 double SceneSource::group_time(std::uint64_t g) const {
@@ -143,19 +150,21 @@ bool SceneSource::next(FiringGroup& out) {
       (config_.start_timestamp_us + elapsed_ns / 1000U) % vlp16::kMicrosecondsPerHour);
 
   const SensorOptics& optics = config_.optics;
+  // Cleared as one block, not firing by firing: a short fill per firing costs more than
+  // the bytes it writes. cast() resets the echoes it returns, so they are declared once.
+  out.firings = {};
+  RayEchoes echoes;
   for (std::uint32_t k = 0; k < out.firings.size(); ++k) {
     Firing& f = out.firings[k];
-    f = Firing{};
     f.laser = static_cast<std::uint8_t>(k % vlp16::kLasers);
     f.elevation_deg = kVlp16Geometry.elevation_cdeg[f.laser] * 0.01;
     // The decoder's own interpolation: decoded points then lie exactly on the cast rays.
     const std::uint16_t az = vlp16::interpolate_azimuth(out.azimuth_cdeg, out.step_cdeg, k);
     f.azimuth_deg = az * 0.01;
-    Vec3 origin;
-    Vec3 dir;
-    ray(f.laser, cos_sin_cdeg_[2U * az], cos_sin_cdeg_[2U * az + 1U], &origin, &dir);
+    const Vec3& origin = origin_[f.laser];
+    const Vec3 dir = beam_direction(rotation_, cos_el_[f.laser], sin_el_[f.laser],
+                                    cos_sin_cdeg_[2U * az], cos_sin_cdeg_[2U * az + 1U]);
     Rng rng(seed_, g * out.firings.size() + k);
-    RayEchoes echoes;
     scene_.cast(origin, dir, t0 + vlp16::firing_slot(k) * kSlotS, rng, echoes);
     for (std::size_t i = 0; i < echoes.count; ++i) {
       const SimEcho& e = echoes.echoes[i];
