@@ -107,7 +107,22 @@ struct RainCell {
   double range_lo_m;
   double diameter_lo_mm;
   double best_probability;  ///< detection probability at the cell's most favourable corner
+  double mean;              ///< expected drops per firing in the cell (all sizes, detected or not)
 };
+
+/// Detected drops per open-sky firing in one cell: its mean times the detection
+/// probability of a drop at the cell's centre.
+double rain_cell_echoes(const SensorOptics& o, const PhysicsVariant& physics, const RainCell& c) {
+  const double r_end = std::min(kRainTableEnd_m, o.max_range_m);
+  const double r_hi = std::min(r_end, c.range_lo_m + kRainCellRange_m);
+  const double d_hi = c.diameter_lo_mm + kRainCellDiameter_mm;
+  const double d_mid = 0.5 * (c.diameter_lo_mm + d_hi);
+  const double r_mid = 0.5 * (c.range_lo_m + r_hi);
+  const double i_mid =
+      100.0 * physics.drop_reflectivity *
+      std::min(1.0, kPi / 4.0 * d_mid * d_mid / beam_area_mm2(r_mid, physics.beam_divergence_factor));
+  return c.mean * detection_probability(o, i_mid, r_mid);
+}
 
 struct Drop {
   double range_m;
@@ -148,7 +163,6 @@ struct WeatherModel::Tables {
   std::vector<RainCell> cells;
   std::vector<double> cell_cdf;           ///< cumulative expected proposals per firing
   std::vector<std::uint32_t> cell_guide;  ///< first cell with cdf > k / kRainGuideSize of the total
-  double rain_echo_rate = 0.0;
   double wet_factor = 1.0;
   double log_wet_factor = 0.0;
 
@@ -366,8 +380,14 @@ struct WeatherModel::Tables {
     const auto nr = static_cast<std::size_t>(std::ceil((r_end - r0) / kRainCellRange_m));
     const auto nd = static_cast<std::size_t>(
         std::ceil((kDropMaxDiameter_mm - kDropMinDiameter_mm) / kRainCellDiameter_mm));
+    // Drops per m^3 in each diameter cell: the same for every range row.
+    std::vector<double> per_m3_of(nd);
+    for (std::size_t id = 0; id < nd; ++id) {
+      const double d_lo = kDropMinDiameter_mm + static_cast<double>(id) * kRainCellDiameter_mm;
+      const double d_hi = d_lo + kRainCellDiameter_mm;
+      per_m3_of[id] = n0 / lambda * (std::exp(-lambda * d_lo) - std::exp(-lambda * d_hi));
+    }
     double cumulative = 0.0;
-    double echoes = 0.0;
     for (std::size_t ir = 0; ir < nr; ++ir) {
       const double r_lo = r0 + static_cast<double>(ir) * kRainCellRange_m;
       const double r_hi = std::min(r_end, r_lo + kRainCellRange_m);
@@ -390,18 +410,11 @@ struct WeatherModel::Tables {
           break;
         }
         any = true;
-        const double per_m3 =
-            n0 / lambda * (std::exp(-lambda * d_lo) - std::exp(-lambda * d_hi));
-        const double mean = per_m3 * volume_m3;
-        const double d_mid = 0.5 * (d_lo + d_hi);
-        const double r_mid = 0.5 * (r_lo + r_hi);
-        const double i_mid = 100.0 * rho *
-                             std::min(1.0, kPi / 4.0 * d_mid * d_mid / beam_area_mm2(r_mid, div));
-        echoes += mean * detection_probability(optics, i_mid, r_mid);
+        const double mean = per_m3_of[id] * volume_m3;
         // Thinned proposal: drops are proposed at rate mean * p_best and accepted with
         // p / p_best, so detected drops arrive at rate mean * p.
         cumulative += mean * p_best;
-        cells.push_back(RainCell{r_lo, d_lo, p_best});
+        cells.push_back(RainCell{r_lo, d_lo, p_best, mean});
         cell_cdf.push_back(cumulative);
       }
       if (!any && r_lo > 2.0 * optics.overlap_full_m) {
@@ -420,7 +433,6 @@ struct WeatherModel::Tables {
       }
       cell_guide[k] = static_cast<std::uint32_t>(c);
     }
-    rain_echo_rate = echoes;
     const double loss = physics.wet_ground_max_loss * std::min(1.0, rate_mm_h / kWetGroundSaturation_mm_h);
     wet_factor = 1.0 - loss;
     log_wet_factor = std::log1p(-loss);
@@ -496,7 +508,15 @@ double WeatherModel::fog_echo_intensity(double range_m) const {
 }
 
 double WeatherModel::rain_echo_rate() const {
-  return condition_.kind == WeatherCondition::Kind::rain ? tables_->rain_echo_rate : 0.0;
+  if (condition_.kind != WeatherCondition::Kind::rain) {
+    return 0.0;
+  }
+  // Summed on demand, in table order (the simulation never needs it).
+  double echoes = 0.0;
+  for (const RainCell& c : tables_->cells) {
+    echoes += rain_cell_echoes(tables_->optics, tables_->physics, c);
+  }
+  return echoes;
 }
 
 double WeatherModel::wet_ground_factor() const {
@@ -585,13 +605,15 @@ void WeatherModel::apply_rain(Firing& firing, Rng& rng) const {
     const double w = t.cell_cdf[idx] - lo;
     const double v = w > 0.0 ? std::clamp((x - lo) / w, 0.0, 1.0) : 0.5;
     const RainCell& cell = t.cells[idx];
-    const double d_mm =
-        cell.diameter_lo_mm - std::log1p(-v * t.rain_cell_mass) / t.rain_lambda_per_mm;
     const double r = cell.range_lo_m + rng.uniform() * kRainCellRange_m;
     const double accept = rng.uniform();
     if (r > nearest - kMergeSeparation_m || r <= o.overlap_start_m || r > o.max_range_m) {
       continue;  // behind (or merged with) the first hard target: not a separate return
     }
+    // The diameter only for proposals in front of the first hard target (the draws above
+    // happen for every proposal, in the same order).
+    const double d_mm =
+        cell.diameter_lo_mm - std::log1p(-v * t.rain_cell_mass) / t.rain_lambda_per_mm;
     const double covered =
         std::min(1.0, (kPi / 4.0 * d_mm * d_mm) / beam_area_mm2(r, t.physics.beam_divergence_factor));
     const double intensity = 100.0 * t.physics.drop_reflectivity * covered;
