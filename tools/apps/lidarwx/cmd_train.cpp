@@ -49,9 +49,9 @@ Command add_train_command(CLI::App& app) {
                   "whole-revolution attenuation features, the relative intensity), paper-isolated "
                   "(the paper's 16 and the 18 isolated counts: feature version 3's set), or "
                   "best (each cross-validated; the simplest set within one standard error of "
-                  "the best, in the order isolated, robust, paper-isolated, all); intensity-free (no "
-                  "intensity: the counts over all intensities and the attenuation features of bands 0..2; only when "
-                  "named)")
+                  "the best, in the order isolated, robust, paper-isolated, all); or "
+                  "intensity-free (no intensity: the counts over all intensities and the "
+                  "attenuation features of bands 0..2; never chosen by best)")
       ->check(CLI::IsMember({"all", "isolated", "robust", "paper-isolated", "intensity-free", "best"}))
       ->capture_default_str();
   cmd->add_option("--regression-features", a->regression_features,

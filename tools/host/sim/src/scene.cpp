@@ -534,8 +534,6 @@ std::int64_t floor_to_int(double v) {
 }  // namespace
 
 double Scene::ground_reflectivity(double x, double y) const {
-  double r = ground_.reflectivity;
-  bool painted = false;
   const std::vector<GroundMark>& marks = ground_.marks;
   auto paints = [&](const GroundMark& m) {
     if (x < m.x_min || x > m.x_max || y < m.y_min || y > m.y_max) {
@@ -549,28 +547,30 @@ double Scene::ground_reflectivity(double x, double y) const {
     }
     return true;
   };
-  const MarkIndex& index = mark_index_;
-  if (!index.cells.empty() && y >= index.y0 && y <= index.y1) {
-    const auto c = std::min(index.cells.size() - 1,
-                            static_cast<std::size_t>((y - index.y0) * index.cells_per_m));
-    for (std::uint64_t bits = index.cells[c]; bits != 0U; bits &= bits - 1U) {
-      const GroundMark& m = marks[static_cast<std::size_t>(__builtin_ctzll(bits))];
-      if (paints(m)) {
-        r = m.reflectivity;
-        painted = true;
-        break;
+  // The first mark in list order that paints (x, y): through the index when there is one.
+  auto first_painting_mark = [&]() -> const GroundMark* {
+    const MarkIndex& index = mark_index_;
+    if (!index.cells.empty() && y >= index.y0 && y <= index.y1) {
+      const auto c = std::min(index.cells.size() - 1,
+                              static_cast<std::size_t>((y - index.y0) * index.cells_per_m));
+      for (std::uint64_t bits = index.cells[c]; bits != 0U; bits &= bits - 1U) {
+        const GroundMark& m = marks[static_cast<std::size_t>(__builtin_ctzll(bits))];
+        if (paints(m)) return &m;
       }
+      return nullptr;
     }
-  } else if (index.cells.empty() || !(y < index.y0 || y > index.y1)) {  // no index, or NaN
-    for (const GroundMark& m : marks) {
-      if (paints(m)) {
-        r = m.reflectivity;
-        painted = true;
-        break;
-      }
+    if (!index.cells.empty() && (y < index.y0 || y > index.y1)) {
+      return nullptr;  // outside every mark
     }
-  }
-  if (!painted) {
+    for (const GroundMark& m : marks) {  // no index, or y is NaN
+      if (paints(m)) return &m;
+    }
+    return nullptr;
+  };
+  double r = ground_.reflectivity;
+  if (const GroundMark* mark = first_painting_mark()) {
+    r = mark->reflectivity;
+  } else {
     for (const GroundBand& b : ground_.bands) {
       if (y >= b.y_min && y < b.y_max) {
         r = b.reflectivity;
